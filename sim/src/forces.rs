@@ -1,0 +1,155 @@
+//! The force loop: pair forces over the neighbour list (in parallel, each
+//! pair writing its own slot), then a gather per disc over its incidence
+//! list in a fixed order, plus the walls. Forces are in the contact frame of
+//! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
+//! contact point at distance a_k = r_k − δ/2 from k's centre.
+
+use crate::contact::{ContactParams, resolve};
+use crate::law::ElasticLaw;
+use crate::neighbour::NeighbourList;
+use crate::walls::{MAX_WALLS, Wall};
+
+/// Force of one listed pair: force on i (the opposite acts on j) and the
+/// torques about each disc's centre.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairForce {
+    pub fx: f64,
+    pub fy: f64,
+    pub torque_i: f64,
+    pub torque_j: f64,
+}
+
+/// Read-only disc state for the force loop.
+#[derive(Clone, Copy)]
+pub struct DiscView<'a> {
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub vx: &'a [f64],
+    pub vy: &'a [f64],
+    /// Angular velocity of the disc (its grain's ω).
+    pub omega: &'a [f64],
+    pub radius: &'a [f64],
+}
+
+/// Whether some overlap of a pass reached the law's limit (the failing
+/// contact is looked up afterwards, off the hot path).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OverlapCheck {
+    pub exceeded: bool,
+}
+
+impl OverlapCheck {
+    #[inline(always)]
+    pub fn merge(self, other: Self) -> Self {
+        OverlapCheck {
+            exceeded: self.exceeded | other.exceeded,
+        }
+    }
+}
+
+/// Computes the forces of pairs `pairs` (with their springs `xi`) into `out`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn pair_forces<L: ElasticLaw, const FRICTION: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    d: &DiscView,
+    pairs: &[[u32; 2]],
+    xi: &mut [f64],
+    out: &mut [PairForce],
+) -> OverlapCheck {
+    let mut exceeded = false;
+    for ((p, spring), o) in pairs.iter().zip(xi.iter_mut()).zip(out.iter_mut()) {
+        let (i, j) = (p[0] as usize, p[1] as usize);
+        let dx = d.x[i] - d.x[j];
+        let dy = d.y[i] - d.y[j];
+        let dist2 = dx * dx + dy * dy;
+        let (ri, rj) = (d.radius[i], d.radius[j]);
+        let reach = ri + rj;
+        if dist2 >= reach * reach {
+            *o = PairForce::default();
+            if FRICTION {
+                *spring = 0.0;
+            }
+            continue;
+        }
+        let dist = dist2.sqrt();
+        let inv = 1.0 / dist;
+        let (nx, ny) = (dx * inv, dy * inv);
+        let overlap = reach - dist;
+        // A NaN here comes with NaN velocities, caught by the energy check.
+        exceeded |= overlap >= law.overlap_limit(ri, rj);
+        let ai = ri - 0.5 * overlap;
+        let aj = rj - 0.5 * overlap;
+        let dvx = d.vx[i] - d.vx[j];
+        let dvy = d.vy[i] - d.vy[j];
+        let approach = -(dvx * nx + dvy * ny);
+        let vt = dvy * nx - dvx * ny - (ai * d.omega[i] + aj * d.omega[j]);
+        let (f, _) = resolve::<L, FRICTION>(law, params, overlap, approach, vt, spring, dt);
+        *o = PairForce {
+            fx: f.normal * nx - f.tangential * ny,
+            fy: f.normal * ny + f.tangential * nx,
+            torque_i: -ai * f.tangential,
+            torque_j: -aj * f.tangential,
+        };
+    }
+    OverlapCheck { exceeded }
+}
+
+/// Sum of the pair forces on disc `disc` in increasing pair order (pairs
+/// where it is second, then its own): (fx, fy, torque about its centre).
+#[inline(always)]
+pub fn gather_pairs(list: &NeighbourList, out: &[PairForce], disc: usize) -> (f64, f64, f64) {
+    let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
+    for &p in list.reverse_pairs(disc) {
+        let pf = &out[p as usize];
+        sx -= pf.fx;
+        sy -= pf.fy;
+        st += pf.torque_j;
+    }
+    for pf in &out[list.own_pairs(disc)] {
+        sx += pf.fx;
+        sy += pf.fy;
+        st += pf.torque_i;
+    }
+    (sx, sy, st)
+}
+
+/// Adds the forces of the active walls on one disc to (sx, sy, st),
+/// updating the disc's wall springs.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn wall_forces<L: ElasticLaw, const FRICTION: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    walls: &[Wall],
+    state: [f64; 6],
+    springs: &mut [f64; MAX_WALLS],
+    sum: &mut (f64, f64, f64),
+    check: &mut OverlapCheck,
+) {
+    let [x, y, vx, vy, omega, r] = state;
+    for (w, spring) in walls.iter().zip(springs.iter_mut()) {
+        if !w.active {
+            continue;
+        }
+        let overlap = w.overlap(x, y, r);
+        if overlap <= 0.0 {
+            if FRICTION {
+                *spring = 0.0;
+            }
+            continue;
+        }
+        check.exceeded |= overlap >= law.overlap_limit(r, r);
+        let [nx, ny] = w.normal;
+        let a = r - 0.5 * overlap;
+        let approach = -(vx * nx + vy * ny);
+        let vt = vy * nx - vx * ny - a * omega;
+        let (f, _) = resolve::<L, FRICTION>(law, params, overlap, approach, vt, spring, dt);
+        sum.0 += f.normal * nx - f.tangential * ny;
+        sum.1 += f.normal * ny + f.tangential * nx;
+        sum.2 += -a * f.tangential;
+    }
+}

@@ -1,0 +1,28 @@
+//! `sim`: a two-dimensional discrete-element engine for the collapse of
+//! granular columns of discs and rods (see `MODEL.md` of the project for
+//! the physics each module implements).
+
+pub mod contact;
+pub mod failure;
+pub mod forces;
+pub mod grains;
+pub mod integrator;
+pub mod law;
+pub mod neighbour;
+
+pub mod par;
+
+pub mod rng;
+
+pub mod walls;
+pub mod world;
+
+pub use failure::NumericalFailure;
+pub use grains::GrainSpec;
+pub use world::{World, WorldSettings};
+pub mod column;
+pub mod output;
+pub mod placement;
+pub mod rest;
+pub mod scene;
+pub mod timestep;

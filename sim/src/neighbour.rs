@@ -1,0 +1,296 @@
+//! Neighbour search (MODEL.md §3 needs every pair with δ > 0): a cell grid
+//! builds a Verlet list of disc pairs closer than r_k + r_l + skin, which is
+//! reused until some disc has moved more than half the skin since the
+//! build. Work per build and per step is O(N).
+//!
+//! The list is a half list sorted by (i, j), i < j, discs of different
+//! grains only. The tangential history ξ of each pair lives beside it and is
+//! carried over to the new list at a rebuild. For the force gather every
+//! disc d has its own pairs (d, j) as a contiguous range and a list of the
+//! pairs (i, d) in which it is the second disc, both in increasing pair
+//! order: the order of summation is fixed, whatever the thread count.
+
+/// Verlet neighbour list with per-pair tangential history.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    /// Extra distance beyond contact kept in the list (length).
+    pub skin: f64,
+    /// Disc pairs (i, j), i < j, sorted.
+    pub pairs: Vec<[u32; 2]>,
+    /// Tangential spring ξ of each pair (length).
+    pub xi: Vec<f64>,
+    /// Pairs of disc i are `start[i]..start[i + 1]`.
+    start: Vec<u32>,
+    /// Pairs (i, d) with d second are `reverse[reverse_start[d]..reverse_start[d + 1]]`.
+    pub reverse_start: Vec<u32>,
+    pub reverse: Vec<u32>,
+    /// Disc positions at the last build.
+    ref_x: Vec<f64>,
+    ref_y: Vec<f64>,
+    /// Number of builds so far.
+    pub builds: u64,
+    // Scratch kept between builds so that a rebuild allocates nothing once warm.
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    cell_discs: Vec<u32>,
+    old_pairs: Vec<[u32; 2]>,
+    old_xi: Vec<f64>,
+    old_start: Vec<u32>,
+}
+
+impl NeighbourList {
+    pub fn new(skin: f64) -> Self {
+        NeighbourList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Largest squared displacement of a disc since the last build.
+    pub fn max_displacement_squared(&self, x: &[f64], y: &[f64]) -> f64 {
+        max_displacement_squared(x, y, &self.ref_x, &self.ref_y)
+    }
+
+    /// Whether a disc has moved more than half the skin since the last build.
+    pub fn needs_rebuild(&self, x: &[f64], y: &[f64]) -> bool {
+        self.ref_x.len() != x.len() || self.max_displacement_squared(x, y) > self.rebuild_threshold()
+    }
+
+    /// (skin/2)²: the squared displacement that triggers a rebuild.
+    pub fn rebuild_threshold(&self) -> f64 {
+        0.25 * self.skin * self.skin
+    }
+
+    pub fn reference_positions(&self) -> (&[f64], &[f64]) {
+        (&self.ref_x, &self.ref_y)
+    }
+
+    /// Rebuilds the list from disc positions; with `keep_history` the
+    /// tangential spring of every pair present before and after is kept.
+    pub fn build(&mut self, x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], keep_history: bool) {
+        let n = x.len();
+        self.builds += 1;
+        let r_max = radius.iter().copied().fold(0.0, f64::max);
+        let (mut x_min, mut x_max, mut y_min, mut y_max) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for i in 0..n {
+            x_min = x_min.min(x[i]);
+            x_max = x_max.max(x[i]);
+            y_min = y_min.min(y[i]);
+            y_max = y_max.max(y[i]);
+        }
+        if n == 0 {
+            (x_min, x_max, y_min, y_max) = (0.0, 0.0, 0.0, 0.0);
+        }
+        // Cells at least as wide as the largest interaction range, enlarged
+        // if a few far-flung discs would make the grid much larger than N.
+        let mut cell = 2.0 * r_max + self.skin;
+        let (mut nx, mut ny);
+        loop {
+            nx = ((x_max - x_min) / cell) as usize + 1;
+            ny = ((y_max - y_min) / cell) as usize + 1;
+            if nx.saturating_mul(ny) <= 4 * n + 64 {
+                break;
+            }
+            cell *= 1.5;
+        }
+        let inv_cell = 1.0 / cell;
+        let cells = nx * ny;
+
+        // Counting sort of discs into cells.
+        self.cell_of.clear();
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        for i in 0..n {
+            let cx = ((x[i] - x_min) * inv_cell) as usize;
+            let cy = ((y[i] - y_min) * inv_cell) as usize;
+            let c = (cy.min(ny - 1) * nx + cx.min(nx - 1)) as u32;
+            self.cell_of.push(c);
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cell_discs.clear();
+        self.cell_discs.resize(n, 0);
+        {
+            // Fill in disc order, using old_start as the running cursor.
+            self.old_start.clear();
+            self.old_start.extend_from_slice(&self.cell_start[..cells]);
+            for i in 0..n {
+                let c = self.cell_of[i] as usize;
+                self.cell_discs[self.old_start[c] as usize] = i as u32;
+                self.old_start[c] += 1;
+            }
+        }
+
+        std::mem::swap(&mut self.pairs, &mut self.old_pairs);
+        std::mem::swap(&mut self.xi, &mut self.old_xi);
+        std::mem::swap(&mut self.start, &mut self.old_start);
+        let had_list = keep_history && self.old_start.len() == n + 1;
+
+        self.pairs.clear();
+        self.start.clear();
+        self.start.push(0);
+        for i in 0..n {
+            let c = self.cell_of[i] as usize;
+            let (cx, cy) = (c % nx, c / nx);
+            let segment = self.pairs.len();
+            for ny_ in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                for nx_ in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
+                    let cc = ny_ * nx + nx_;
+                    for &j in &self.cell_discs[self.cell_start[cc] as usize..self.cell_start[cc + 1] as usize] {
+                        let ju = j as usize;
+                        if ju <= i || grain[ju] == grain[i] {
+                            continue;
+                        }
+                        let dx = x[i] - x[ju];
+                        let dy = y[i] - y[ju];
+                        let range = radius[i] + radius[ju] + self.skin;
+                        if dx * dx + dy * dy < range * range {
+                            self.pairs.push([i as u32, j]);
+                        }
+                    }
+                }
+            }
+            self.pairs[segment..].sort_unstable_by_key(|p| p[1]);
+            self.start.push(self.pairs.len() as u32);
+        }
+
+        // Carry the tangential history over (merge of two sorted segments).
+        self.xi.clear();
+        self.xi.resize(self.pairs.len(), 0.0);
+        if had_list {
+            for i in 0..n {
+                let (mut a, a_end) = (self.old_start[i] as usize, self.old_start[i + 1] as usize);
+                for p in self.start[i] as usize..self.start[i + 1] as usize {
+                    let j = self.pairs[p][1];
+                    while a < a_end && self.old_pairs[a][1] < j {
+                        a += 1;
+                    }
+                    if a < a_end && self.old_pairs[a][1] == j {
+                        self.xi[p] = self.old_xi[a];
+                    }
+                }
+            }
+        }
+
+        // Reverse lists (pairs in which a disc is second), in pair order.
+        self.reverse_start.clear();
+        self.reverse_start.resize(n + 1, 0);
+        for p in &self.pairs {
+            self.reverse_start[p[1] as usize + 1] += 1;
+        }
+        for d in 0..n {
+            self.reverse_start[d + 1] += self.reverse_start[d];
+        }
+        self.reverse.clear();
+        self.reverse.resize(self.pairs.len(), 0);
+        self.old_start.clear();
+        self.old_start.extend_from_slice(&self.reverse_start[..n]);
+        for (k, p) in self.pairs.iter().enumerate() {
+            let slot = &mut self.old_start[p[1] as usize];
+            self.reverse[*slot as usize] = k as u32;
+            *slot += 1;
+        }
+
+        self.ref_x.clear();
+        self.ref_x.extend_from_slice(x);
+        self.ref_y.clear();
+        self.ref_y.extend_from_slice(y);
+    }
+
+    /// Pairs (d, j) of disc d: a contiguous range of the list.
+    #[inline(always)]
+    pub fn own_pairs(&self, d: usize) -> std::ops::Range<usize> {
+        self.start[d] as usize..self.start[d + 1] as usize
+    }
+
+    /// Pairs (i, d) in which disc d is second, in pair order.
+    #[inline(always)]
+    pub fn reverse_pairs(&self, d: usize) -> &[u32] {
+        &self.reverse[self.reverse_start[d] as usize..self.reverse_start[d + 1] as usize]
+    }
+
+    /// Index of pair (i, j), i < j, if listed.
+    pub fn find(&self, i: usize, j: usize) -> Option<usize> {
+        let (lo, hi) = (self.start[i] as usize, self.start[i + 1] as usize);
+        self.pairs[lo..hi]
+            .binary_search_by_key(&(j as u32), |p| p[1])
+            .ok()
+            .map(|k| lo + k)
+    }
+}
+
+/// max_i (x_i − x0_i)² + (y_i − y0_i)².
+pub fn max_displacement_squared(x: &[f64], y: &[f64], x0: &[f64], y0: &[f64]) -> f64 {
+    let mut m = 0.0f64;
+    for i in 0..x.len().min(x0.len()) {
+        let dx = x[i] - x0[i];
+        let dy = y[i] - y0[i];
+        m = m.max(dx * dx + dy * dy);
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The cell-grid list holds exactly the pairs an O(N²) search finds.
+    #[test]
+    fn list_equals_brute_force_and_keeps_history() {
+        let mut rng = Rng::new(3);
+        let n = 600;
+        let x: Vec<f64> = (0..n).map(|_| rng.range(-10.0, 10.0)).collect();
+        let y: Vec<f64> = (0..n).map(|_| rng.range(0.0, 12.0)).collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.range(0.25, 0.35)).collect();
+        let grain: Vec<u32> = (0..n as u32).map(|i| i / 2).collect();
+        let mut list = NeighbourList::new(0.2);
+        list.build(&x, &y, &r, &grain, true);
+        let mut brute = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let range = r[i] + r[j] + 0.2;
+                if grain[i] != grain[j] && (x[i] - x[j]).powi(2) + (y[i] - y[j]).powi(2) < range * range {
+                    brute.push([i as u32, j as u32]);
+                }
+            }
+        }
+        assert_eq!(list.pairs, brute);
+        for (k, xi) in list.xi.iter_mut().enumerate() {
+            *xi = k as f64 + 0.5;
+        }
+        let before: Vec<([u32; 2], f64)> = list.pairs.iter().copied().zip(list.xi.iter().copied()).collect();
+        // Move a few discs a little and rebuild: common pairs keep ξ.
+        let mut x2 = x.clone();
+        for v in x2.iter_mut().step_by(7) {
+            *v += 0.15;
+        }
+        list.build(&x2, &y, &r, &grain, true);
+        let mut kept = 0;
+        for (p, xi) in before {
+            if let Some(k) = list.find(p[0] as usize, p[1] as usize) {
+                assert_eq!(list.xi[k], xi);
+                kept += 1;
+            }
+        }
+        assert!(kept > 0);
+        // Every pair appears once as own and once as reverse, in pair order.
+        let mut seen = vec![0u8; list.pairs.len()];
+        for d in 0..n {
+            let rev = list.reverse_pairs(d);
+            assert!(rev.windows(2).all(|w| w[0] < w[1]));
+            assert!(rev.iter().all(|&p| list.pairs[p as usize][1] as usize == d));
+            assert!(rev.iter().all(|&p| (p as usize) < list.own_pairs(d).start));
+            for &p in rev {
+                seen[p as usize] += 1;
+            }
+            for p in list.own_pairs(d) {
+                assert_eq!(list.pairs[p][0] as usize, d);
+                seen[p] += 1;
+            }
+        }
+        assert!(seen.iter().all(|&s| s == 2));
+    }
+}

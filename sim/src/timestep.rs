@@ -1,0 +1,99 @@
+//! Choice of the time step from the stiffest contact a scene can produce
+//! (MODEL.md §4): dt = T/n with T = 2π·sqrt(m_eff/k*) the contact period
+//! of the lightest pair, n the steps per period, and k* = f_el'(δ*) the
+//! stiffness at the deepest overlap δ* the scene implies: the larger of the
+//! overlap that carries the static load at the bottom of the column and the
+//! overlap that stops the fastest impact.
+
+use std::f64::consts::PI;
+use std::fmt;
+
+use crate::law::Law;
+
+/// What the scene implies for the stiffest contact.
+#[derive(Clone, Copy, Debug)]
+pub struct LoadEstimate {
+    /// Smallest disc mass (mass).
+    pub lightest_disc: f64,
+    /// Mean grain mass M̄ (mass).
+    pub mean_grain: f64,
+    /// Smallest disc radius (length).
+    pub smallest_radius: f64,
+    /// Number of grains N.
+    pub grains: usize,
+    /// |g| (length/time²).
+    pub gravity: f64,
+    /// Column half-width R0 (length).
+    pub half_width: f64,
+    /// Mean disc diameter d̄ (length).
+    pub mean_diameter: f64,
+    /// Fastest impact speed (length/time): the smaller of the terminal
+    /// velocity and the free-fall speed from the top of the placement.
+    pub impact_speed: f64,
+}
+
+/// The chosen step and why.
+#[derive(Clone, Copy, Debug)]
+pub struct TimeStepChoice {
+    pub dt: f64,
+    /// Contact period T of the stiffest, lightest contact (time).
+    pub period: f64,
+    /// k* (force/length).
+    pub stiffness: f64,
+    /// δ* (length).
+    pub overlap: f64,
+    /// Static load carried by the most loaded contact (force).
+    pub static_load: f64,
+    pub steps_per_period: f64,
+}
+
+impl fmt::Display for TimeStepChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "dt = {:.4e} = T/{} with contact period T = {:.4e} at stiffness k* = {:.4e} (deepest expected overlap {:.4e}, static load {:.4e})",
+            self.dt, self.steps_per_period, self.period, self.stiffness, self.overlap, self.static_load
+        )
+    }
+}
+
+/// Force chains carry up to about this many times the mean load on a
+/// bottom grain.
+const FORCE_CHAIN_FACTOR: f64 = 3.0;
+
+/// Chooses dt, or explains why the law cannot hold the scene's load.
+pub fn choose(law: &Law, load: &LoadEstimate, steps_per_period: f64) -> Result<TimeStepChoice, String> {
+    let weight = load.grains as f64 * load.mean_grain * load.gravity;
+    // Weight shared by the bottom row of 2R0/d̄ grains, with force chains.
+    let bottom = (2.0 * load.half_width / load.mean_diameter).max(1.0);
+    let static_load = FORCE_CHAIN_FACTOR * weight / bottom;
+    let r = load.smallest_radius;
+    let static_overlap = law.overlap_under_load(static_load, r).ok_or_else(|| {
+        format!(
+            "the {} law cannot carry the static load {static_load:.3e} expected at the bottom of the column (N = {}, R0 = {}): widen the column, lower the grain count or stiffen the law",
+            law.kind().name(),
+            load.grains,
+            load.half_width
+        )
+    })?;
+    let impact_energy = 0.5 * (0.5 * load.mean_grain) * load.impact_speed * load.impact_speed;
+    let impact_overlap = law.overlap_for_energy(impact_energy, r).ok_or_else(|| {
+        format!(
+            "the {} law cannot stop an impact at {:.3e} (kinetic energy {impact_energy:.3e}) before its overlap limit",
+            law.kind().name(),
+            load.impact_speed
+        )
+    })?;
+    let overlap = static_overlap.max(impact_overlap);
+    let stiffness = law.stiffness(overlap).max(law.stiffness(0.0));
+    let m_eff = 0.5 * load.lightest_disc;
+    let period = 2.0 * PI * (m_eff / stiffness).sqrt();
+    Ok(TimeStepChoice {
+        dt: period / steps_per_period,
+        period,
+        stiffness,
+        overlap,
+        static_load,
+        steps_per_period,
+    })
+}

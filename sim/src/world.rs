@@ -1,0 +1,845 @@
+//! The world: grains, walls, the contact model and the time step, advanced
+//! one step at a time. The step order is fixed (as in LAMMPS): first kick
+//! and drift → derive disc states (rods) → rebuild the neighbour list if
+//! needed → pair forces → gather per disc with walls and gravity → second
+//! kick, with kinetic energy and failure checks.
+
+use std::time::{Duration, Instant};
+
+use crate::contact::ContactParams;
+use crate::failure::{FailureKind, NumericalFailure};
+use crate::forces::{DiscView, OverlapCheck, PairForce, gather_pairs, pair_forces, wall_forces};
+use crate::grains::{self, Discs, GrainSpec, Grains};
+use crate::integrator::{Coefficients, first_kick, second_kick};
+use crate::law::{ElasticLaw, Law};
+use crate::neighbour::NeighbourList;
+use crate::par::{Shared, chunk_count, for_each_chunk};
+use crate::walls::{MAX_WALLS, Wall};
+
+/// Grains per chunk of a per-grain pass (fixed: results never depend on the
+/// thread count).
+const GRAIN_CHUNK: usize = 256;
+/// Discs per chunk of a per-disc pass.
+const DISC_CHUNK: usize = 256;
+/// Pairs per chunk of the pair pass.
+const PAIR_CHUNK: usize = 1024;
+
+/// Everything the step needs besides the state.
+#[derive(Clone, Copy, Debug)]
+pub struct WorldSettings {
+    /// Gravity vector (length/time²).
+    pub gravity: [f64; 2],
+    pub law: Law,
+    pub contact: ContactParams,
+    /// ρ, for the disc masses (as spheres).
+    pub density: f64,
+    /// α (translation) and α_r (rotation), per disc.
+    pub drag: f64,
+    pub rotational_drag: f64,
+    /// Time step (time).
+    pub dt: f64,
+    /// Neighbour-list skin (length).
+    pub skin: f64,
+    /// 1 runs every pass serially; more uses the current rayon pool.
+    pub threads: usize,
+}
+
+/// Sums of a per-grain pass.
+#[derive(Clone, Copy, Debug, Default)]
+struct GrainTotals {
+    kinetic_translation: f64,
+    kinetic_rotation: f64,
+    /// max |V|² and max (|ω|·reach)²
+    max_speed_squared: f64,
+    max_spin_squared: f64,
+    check: OverlapCheck,
+}
+
+impl GrainTotals {
+    fn summary(&self) -> StepSummary {
+        StepSummary {
+            kinetic_translation: self.kinetic_translation,
+            kinetic_rotation: self.kinetic_rotation,
+            max_speed: self.max_speed_squared.sqrt() + self.max_spin_squared.sqrt(),
+        }
+    }
+    fn merge(self, o: Self) -> Self {
+        GrainTotals {
+            kinetic_translation: self.kinetic_translation + o.kinetic_translation,
+            kinetic_rotation: self.kinetic_rotation + o.kinetic_rotation,
+            max_speed_squared: self.max_speed_squared.max(o.max_speed_squared),
+            max_spin_squared: self.max_spin_squared.max(o.max_spin_squared),
+            check: self.check.merge(o.check),
+        }
+    }
+}
+
+/// Wall time spent in each phase of the step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PhaseTimes {
+    pub integration: Duration,
+    pub neighbour: Duration,
+    pub forces: Duration,
+}
+
+/// What the last step left: energies and speeds at t(n+1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepSummary {
+    /// Σ ½·M·|V|²
+    pub kinetic_translation: f64,
+    /// Σ ½·J·ω²
+    pub kinetic_rotation: f64,
+    /// Largest |V| of a grain plus largest |ω|·reach of a grain (a bound
+    /// on the fastest material point).
+    pub max_speed: f64,
+}
+
+impl StepSummary {
+    pub fn kinetic(&self) -> f64 {
+        self.kinetic_translation + self.kinetic_rotation
+    }
+}
+
+/// Grains, walls and the contact model, advanced by [`World::step`].
+pub struct World {
+    pub grains: Grains,
+    pub discs: Discs,
+    pub walls: Vec<Wall>,
+    /// Tangential spring of each disc against each wall.
+    wall_xi: Vec<[f64; MAX_WALLS]>,
+    settings: WorldSettings,
+    coefficients: Vec<Coefficients>,
+    list: NeighbourList,
+    pair_out: Vec<PairForce>,
+    pair_checks: Vec<OverlapCheck>,
+    disc_checks: Vec<OverlapCheck>,
+    grain_totals: Vec<GrainTotals>,
+    /// True when discs are derived from grains (some N_l > 1, or forced).
+    rod_path: bool,
+    /// Simulated time (time) and steps taken.
+    pub time: f64,
+    pub steps: u64,
+    /// Kinetic energy above which the step reports a blow-up.
+    pub energy_bound: f64,
+    pub last: StepSummary,
+    pub times: PhaseTimes,
+}
+
+impl World {
+    /// Builds a world from grain specs and walls, and evaluates the forces
+    /// of the initial state (without advancing any tangential spring).
+    pub fn new(specs: &[GrainSpec], walls: Vec<Wall>, settings: WorldSettings) -> Self {
+        assert!(walls.len() <= MAX_WALLS, "at most {MAX_WALLS} walls");
+        let (grains, discs) = grains::build(specs, settings.density, settings.drag, settings.rotational_drag);
+        let rod_path = discs.len() != grains.len();
+        let n_discs = discs.len();
+        let mut world = World {
+            coefficients: Vec::new(),
+            list: NeighbourList::new(settings.skin),
+            pair_out: Vec::new(),
+            pair_checks: Vec::new(),
+            disc_checks: vec![OverlapCheck::default(); chunk_count(n_discs, DISC_CHUNK)],
+            grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
+            wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
+            grains,
+            discs,
+            walls,
+            settings,
+            rod_path: false,
+            time: 0.0,
+            steps: 0,
+            energy_bound: f64::INFINITY,
+            last: StepSummary::default(),
+            times: PhaseTimes::default(),
+        };
+        world.set_rod_path(rod_path);
+        world.set_dt(settings.dt);
+        world.initial_forces();
+        world
+    }
+
+    /// Routes even single-disc grains through the rod path (derived disc
+    /// states, force reduction to grains); results are identical.
+    pub fn set_rod_path(&mut self, on: bool) {
+        let on = on || self.discs.len() != self.grains.len();
+        self.rod_path = on;
+        let n = if on { self.discs.len() } else { 0 };
+        for v in [
+            &mut self.discs.x,
+            &mut self.discs.y,
+            &mut self.discs.vx,
+            &mut self.discs.vy,
+            &mut self.discs.omega,
+            &mut self.discs.fx,
+            &mut self.discs.fy,
+            &mut self.discs.torque,
+        ] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        if on {
+            self.derive_discs();
+        }
+    }
+
+    pub fn rod_path(&self) -> bool {
+        self.rod_path
+    }
+
+    pub fn settings(&self) -> &WorldSettings {
+        &self.settings
+    }
+
+    pub fn list(&self) -> &NeighbourList {
+        &self.list
+    }
+
+    /// Changes the time step (recomputes the per-grain coefficients).
+    pub fn set_dt(&mut self, dt: f64) {
+        self.settings.dt = dt;
+        let g = &self.grains;
+        self.coefficients = (0..g.len())
+            .map(|i| Coefficients::new(g.mass[i], g.inertia[i], g.drag[i], g.rotational_drag[i], dt))
+            .collect();
+    }
+
+    /// Deactivates the wall called `name`; it exerts no force from the next
+    /// force evaluation on.
+    pub fn remove_wall(&mut self, name: &str) {
+        for (k, w) in self.walls.iter_mut().enumerate() {
+            if w.name == name {
+                w.active = false;
+                for s in &mut self.wall_xi {
+                    s[k] = 0.0;
+                }
+            }
+        }
+    }
+
+    /// Disc positions (derived for rods, the grains' own for discs).
+    pub fn disc_positions(&self) -> (&[f64], &[f64]) {
+        if self.rod_path {
+            (&self.discs.x, &self.discs.y)
+        } else {
+            (&self.grains.x, &self.grains.y)
+        }
+    }
+
+    /// Disc velocities.
+    pub fn disc_velocities(&self) -> (&[f64], &[f64]) {
+        if self.rod_path {
+            (&self.discs.vx, &self.discs.vy)
+        } else {
+            (&self.grains.vx, &self.grains.vy)
+        }
+    }
+
+    fn any_wall(&self) -> bool {
+        self.walls.iter().any(|w| w.active)
+    }
+
+    fn friction(&self) -> bool {
+        self.settings.contact.friction > 0.0
+    }
+
+    fn drag(&self) -> bool {
+        self.settings.drag > 0.0 || self.settings.rotational_drag > 0.0
+    }
+
+    /// Advances one step of dt.
+    pub fn step(&mut self) -> Result<(), NumericalFailure> {
+        match self.settings.law {
+            Law::Wca(l) => self.step_with_law(l),
+            Law::Linear(l) => self.step_with_law(l),
+            Law::Hertz(l) => self.step_with_law(l),
+        }
+    }
+
+    fn step_with_law<L: ElasticLaw>(&mut self, law: L) -> Result<(), NumericalFailure> {
+        match (self.friction(), self.drag()) {
+            (true, true) => self.step_impl::<L, true, true>(law),
+            (true, false) => self.step_impl::<L, true, false>(law),
+            (false, true) => self.step_impl::<L, false, true>(law),
+            (false, false) => self.step_impl::<L, false, false>(law),
+        }
+    }
+
+    fn initial_forces(&mut self) {
+        let dt = self.settings.dt;
+        // dt = 0 in the force pass: springs are evaluated, not advanced.
+        self.settings.dt = 0.0;
+        match self.settings.law {
+            Law::Wca(l) => self.forces_impl::<_, true, true, false>(l),
+            Law::Linear(l) => self.forces_impl::<_, true, true, false>(l),
+            Law::Hertz(l) => self.forces_impl::<_, true, true, false>(l),
+        };
+        self.settings.dt = dt;
+        self.last = self.measure_kinetic();
+    }
+
+    fn step_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool>(
+        &mut self,
+        law: L,
+    ) -> Result<(), NumericalFailure> {
+        let t0 = Instant::now();
+        self.kick_drift::<DRAG>();
+        if self.rod_path {
+            self.derive_discs();
+        }
+        let t1 = Instant::now();
+        let rebuilt = {
+            let (x, y) = self.disc_positions();
+            self.list.needs_rebuild(x, y)
+        };
+        if rebuilt {
+            self.rebuild_list(FRICTION);
+        }
+        let t2 = Instant::now();
+        let totals = self.forces_impl::<L, FRICTION, DRAG, true>(law);
+        let t3 = Instant::now();
+        self.times.integration += t1 - t0;
+        self.times.neighbour += t2 - t1;
+        self.times.forces += t3 - t2;
+        self.time += self.settings.dt;
+        self.steps += 1;
+        self.last = totals.summary();
+        self.check(totals)
+    }
+
+    fn rebuild_list(&mut self, keep_history: bool) {
+        let (x, y) = if self.rod_path {
+            (&self.discs.x, &self.discs.y)
+        } else {
+            (&self.grains.x, &self.grains.y)
+        };
+        self.list
+            .build(x, y, &self.discs.radius, &self.discs.grain, keep_history);
+        self.pair_out.resize(self.list.pairs.len(), PairForce::default());
+        self.pair_checks
+            .resize(chunk_count(self.list.pairs.len(), PAIR_CHUNK), OverlapCheck::default());
+    }
+
+    /// First kick and drift of every grain (MODEL.md §4).
+    fn kick_drift<const DRAG: bool>(&mut self) {
+        let dt = self.settings.dt;
+        let g = &mut self.grains;
+        let n = g.len();
+        let (sx, sy, st) = (Shared::new(&mut g.x), Shared::new(&mut g.y), Shared::new(&mut g.theta));
+        let (svx, svy, sw) = (
+            Shared::new(&mut g.vx),
+            Shared::new(&mut g.vy),
+            Shared::new(&mut g.omega),
+        );
+        let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
+        let coeffs = &self.coefficients;
+        let mut unit = [(); 64];
+        let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
+        for_each_chunk(self.settings.threads, n, chunk, &mut unit, |r| {
+            // SAFETY: chunks are disjoint ranges of 0..n.
+            let (x, y, th, vx, vy, w) = unsafe {
+                (
+                    sx.range(r.clone()),
+                    sy.range(r.clone()),
+                    st.range(r.clone()),
+                    svx.range(r.clone()),
+                    svy.range(r.clone()),
+                    sw.range(r.clone()),
+                )
+            };
+            for (k, i) in r.enumerate() {
+                let c = &coeffs[i];
+                vx[k] = first_kick::<DRAG>(vx[k], fx[i], c.half_dt_over_mass, c.drag_before);
+                vy[k] = first_kick::<DRAG>(vy[k], fy[i], c.half_dt_over_mass, c.drag_before);
+                w[k] = first_kick::<DRAG>(w[k], tq[i], c.half_dt_over_inertia, c.rot_drag_before);
+                x[k] += dt * vx[k];
+                y[k] += dt * vy[k];
+                th[k] += dt * w[k];
+            }
+        });
+    }
+
+    /// Disc states from grain states: x_k = X + b_k·u, v_k = V + ω × (b_k·u).
+    fn derive_discs(&mut self) {
+        let g = &self.grains;
+        let d = &mut self.discs;
+        let n = g.len();
+        let (sx, sy, svx, svy, sw) = (
+            Shared::new(&mut d.x),
+            Shared::new(&mut d.y),
+            Shared::new(&mut d.vx),
+            Shared::new(&mut d.vy),
+            Shared::new(&mut d.omega),
+        );
+        let offset = &d.offset;
+        let mut unit = [(); 64];
+        let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
+        for_each_chunk(self.settings.threads, n, chunk, &mut unit, |r| {
+            let discs = g.first_disc[r.start] as usize..g.first_disc[r.end] as usize;
+            let base = discs.start;
+            // SAFETY: grain chunks own disjoint, contiguous disc ranges.
+            let (x, y, vx, vy, w) = unsafe {
+                (
+                    sx.range(discs.clone()),
+                    sy.range(discs.clone()),
+                    svx.range(discs.clone()),
+                    svy.range(discs.clone()),
+                    sw.range(discs.clone()),
+                )
+            };
+            for gi in r {
+                let (s, c) = g.theta[gi].sin_cos();
+                for k in g.discs_of(gi) {
+                    let b = offset[k];
+                    let (bx, by) = (b * c, b * s);
+                    let l = k - base;
+                    x[l] = g.x[gi] + bx;
+                    y[l] = g.y[gi] + by;
+                    vx[l] = g.vx[gi] - g.omega[gi] * by;
+                    vy[l] = g.vy[gi] + g.omega[gi] * bx;
+                    w[l] = g.omega[gi];
+                }
+            }
+        });
+    }
+
+    /// Evaluates all forces at the current state; with KICK also applies
+    /// the second kick. Returns kinetic energy and overlap checks.
+    fn forces_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const KICK: bool>(
+        &mut self,
+        law: L,
+    ) -> GrainTotals {
+        if self.list.builds == 0 {
+            self.rebuild_list(FRICTION);
+        }
+        let threads = self.settings.threads;
+        let dt = self.settings.dt;
+        let params = self.settings.contact;
+        let mut pair_check = OverlapCheck::default();
+        {
+            let view = if self.rod_path {
+                let d = &self.discs;
+                DiscView {
+                    x: &d.x,
+                    y: &d.y,
+                    vx: &d.vx,
+                    vy: &d.vy,
+                    omega: &d.omega,
+                    radius: &d.radius,
+                }
+            } else {
+                let g = &self.grains;
+                DiscView {
+                    x: &g.x,
+                    y: &g.y,
+                    vx: &g.vx,
+                    vy: &g.vy,
+                    omega: &g.omega,
+                    radius: &self.discs.radius,
+                }
+            };
+            let pairs = &self.list.pairs;
+            let (sxi, sout) = (Shared::new(&mut self.list.xi), Shared::new(&mut self.pair_out));
+            for_each_chunk(threads, pairs.len(), PAIR_CHUNK, &mut self.pair_checks, |r| {
+                // SAFETY: chunks are disjoint ranges of the pair list.
+                let (xi, out) = unsafe { (sxi.range(r.clone()), sout.range(r.clone())) };
+                pair_forces::<L, FRICTION>(&law, &params, dt, &view, &pairs[r], xi, out)
+            });
+            for c in &self.pair_checks {
+                pair_check = pair_check.merge(*c);
+            }
+        }
+        let mut totals = if self.rod_path {
+            self.gather_discs::<L, FRICTION>(law);
+            self.reduce_and_kick::<DRAG, KICK>()
+        } else {
+            self.gather_and_kick_single::<L, FRICTION, DRAG, KICK>(law)
+        };
+        totals.check = totals.check.merge(pair_check);
+        totals
+    }
+
+    /// Single-disc grains: gather, walls, gravity and second kick in one pass.
+    fn gather_and_kick_single<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const KICK: bool>(
+        &mut self,
+        law: L,
+    ) -> GrainTotals {
+        let threads = self.settings.threads;
+        let dt = self.settings.dt;
+        let params = self.settings.contact;
+        let [gx, gy] = self.settings.gravity;
+        let has_walls = self.any_wall();
+        let walls = &self.walls[..];
+        let g = &mut self.grains;
+        let n = g.len();
+        let (sfx, sfy, stq) = (
+            Shared::new(&mut g.fx),
+            Shared::new(&mut g.fy),
+            Shared::new(&mut g.torque),
+        );
+        let (svx, svy, sw) = (
+            Shared::new(&mut g.vx),
+            Shared::new(&mut g.vy),
+            Shared::new(&mut g.omega),
+        );
+        let swall = Shared::new(&mut self.wall_xi);
+        let (x, y, mass, inertia, reach) = (&g.x, &g.y, &g.mass, &g.inertia, &g.reach);
+        let radius = &self.discs.radius;
+        let coeffs = &self.coefficients;
+        let list = &self.list;
+        let out = &self.pair_out;
+        for_each_chunk(threads, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
+            // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
+            let (fx, fy, tq, vx, vy, w, wall_xi) = unsafe {
+                (
+                    sfx.range(r.clone()),
+                    sfy.range(r.clone()),
+                    stq.range(r.clone()),
+                    svx.range(r.clone()),
+                    svy.range(r.clone()),
+                    sw.range(r.clone()),
+                    swall.range(r.clone()),
+                )
+            };
+            let mut t = GrainTotals::default();
+            for (k, i) in r.enumerate() {
+                let mut sum = gather_pairs(list, out, i);
+                if has_walls {
+                    let state = [x[i], y[i], vx[k], vy[k], w[k], radius[i]];
+                    wall_forces::<L, FRICTION>(
+                        &law,
+                        &params,
+                        dt,
+                        walls,
+                        state,
+                        &mut wall_xi[k],
+                        &mut sum,
+                        &mut t.check,
+                    );
+                }
+                fx[k] = sum.0 + mass[i] * gx;
+                fy[k] = sum.1 + mass[i] * gy;
+                tq[k] = sum.2;
+                if KICK {
+                    let c = &coeffs[i];
+                    vx[k] = second_kick::<DRAG>(vx[k], fx[k], c.half_dt_over_mass, c.drag_after);
+                    vy[k] = second_kick::<DRAG>(vy[k], fy[k], c.half_dt_over_mass, c.drag_after);
+                    w[k] = second_kick::<DRAG>(w[k], tq[k], c.half_dt_over_inertia, c.rot_drag_after);
+                    accumulate_kinetic(&mut t, mass[i], inertia[i], reach[i], vx[k], vy[k], w[k]);
+                }
+            }
+            t
+        });
+        self.grain_totals
+            .iter()
+            .fold(GrainTotals::default(), |a, b| a.merge(*b))
+    }
+
+    /// Rod path: per-disc gather and walls into the disc force arrays.
+    fn gather_discs<L: ElasticLaw, const FRICTION: bool>(&mut self, law: L) {
+        let threads = self.settings.threads;
+        let dt = self.settings.dt;
+        let params = self.settings.contact;
+        let has_walls = self.any_wall();
+        let walls = &self.walls[..];
+        let d = &mut self.discs;
+        let n = d.radius.len();
+        let (sfx, sfy, stq) = (
+            Shared::new(&mut d.fx),
+            Shared::new(&mut d.fy),
+            Shared::new(&mut d.torque),
+        );
+        let swall = Shared::new(&mut self.wall_xi);
+        let (x, y, vx, vy, w, radius) = (&d.x, &d.y, &d.vx, &d.vy, &d.omega, &d.radius);
+        let list = &self.list;
+        let out = &self.pair_out;
+        for_each_chunk(threads, n, DISC_CHUNK, &mut self.disc_checks, |r| {
+            // SAFETY: chunks are disjoint ranges of 0..n discs.
+            let (fx, fy, tq, wall_xi) = unsafe {
+                (
+                    sfx.range(r.clone()),
+                    sfy.range(r.clone()),
+                    stq.range(r.clone()),
+                    swall.range(r.clone()),
+                )
+            };
+            let mut check = OverlapCheck::default();
+            for (k, i) in r.enumerate() {
+                let mut sum = gather_pairs(list, out, i);
+                if has_walls {
+                    let state = [x[i], y[i], vx[i], vy[i], w[i], radius[i]];
+                    wall_forces::<L, FRICTION>(&law, &params, dt, walls, state, &mut wall_xi[k], &mut sum, &mut check);
+                }
+                fx[k] = sum.0;
+                fy[k] = sum.1;
+                tq[k] = sum.2;
+            }
+            check
+        });
+    }
+
+    /// Rod path: F = Σ F_k + M·g, T = Σ (τ_k + b_k·u × F_k), then the second kick.
+    fn reduce_and_kick<const DRAG: bool, const KICK: bool>(&mut self) -> GrainTotals {
+        let threads = self.settings.threads;
+        let [gx, gy] = self.settings.gravity;
+        let d = &self.discs;
+        let g = &mut self.grains;
+        let n = g.len();
+        let (sfx, sfy, stq) = (
+            Shared::new(&mut g.fx),
+            Shared::new(&mut g.fy),
+            Shared::new(&mut g.torque),
+        );
+        let (svx, svy, sw) = (
+            Shared::new(&mut g.vx),
+            Shared::new(&mut g.vy),
+            Shared::new(&mut g.omega),
+        );
+        let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
+        let coeffs = &self.coefficients;
+        for_each_chunk(threads, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
+            // SAFETY: chunks are disjoint ranges of 0..n grains.
+            let (fx, fy, tq, vx, vy, w) = unsafe {
+                (
+                    sfx.range(r.clone()),
+                    sfy.range(r.clone()),
+                    stq.range(r.clone()),
+                    svx.range(r.clone()),
+                    svy.range(r.clone()),
+                    sw.range(r.clone()),
+                )
+            };
+            let mut t = GrainTotals::default();
+            for (k, gi) in r.enumerate() {
+                let (s, c) = theta[gi].sin_cos();
+                let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
+                for disc in first[gi] as usize..first[gi + 1] as usize {
+                    let b = d.offset[disc];
+                    let (bx, by) = (b * c, b * s);
+                    sx += d.fx[disc];
+                    sy += d.fy[disc];
+                    st += d.torque[disc] + (bx * d.fy[disc] - by * d.fx[disc]);
+                }
+                fx[k] = sx + mass[gi] * gx;
+                fy[k] = sy + mass[gi] * gy;
+                tq[k] = st;
+                if KICK {
+                    let co = &coeffs[gi];
+                    vx[k] = second_kick::<DRAG>(vx[k], fx[k], co.half_dt_over_mass, co.drag_after);
+                    vy[k] = second_kick::<DRAG>(vy[k], fy[k], co.half_dt_over_mass, co.drag_after);
+                    w[k] = second_kick::<DRAG>(w[k], tq[k], co.half_dt_over_inertia, co.rot_drag_after);
+                    accumulate_kinetic(&mut t, mass[gi], inertia[gi], reach[gi], vx[k], vy[k], w[k]);
+                }
+            }
+            t
+        });
+        let mut totals = self
+            .grain_totals
+            .iter()
+            .fold(GrainTotals::default(), |a, b| a.merge(*b));
+        for c in &self.disc_checks {
+            totals.check = totals.check.merge(*c);
+        }
+        totals
+    }
+
+    /// Kinetic energy and largest speed of the current state.
+    pub fn measure_kinetic(&self) -> StepSummary {
+        let g = &self.grains;
+        let mut t = GrainTotals::default();
+        for i in 0..g.len() {
+            accumulate_kinetic(
+                &mut t,
+                g.mass[i],
+                g.inertia[i],
+                g.reach[i],
+                g.vx[i],
+                g.vy[i],
+                g.omega[i],
+            );
+        }
+        t.summary()
+    }
+
+    fn check(&self, totals: GrainTotals) -> Result<(), NumericalFailure> {
+        let fail = |kind, grains| NumericalFailure {
+            step: self.steps,
+            time: self.time,
+            dt: self.settings.dt,
+            kind,
+            grains,
+        };
+        let ke = totals.kinetic_translation + totals.kinetic_rotation;
+        if !ke.is_finite() {
+            return Err(fail(FailureKind::NonFinite, self.non_finite_grains()));
+        }
+        if totals.check.exceeded {
+            let (overlap, limit, with, grains) = self.worst_overlap();
+            return Err(fail(FailureKind::Overlap { overlap, limit, with }, grains));
+        }
+        if ke > self.energy_bound {
+            return Err(fail(
+                FailureKind::EnergyBlowUp {
+                    kinetic: ke,
+                    bound: self.energy_bound,
+                },
+                self.fastest_grains(8),
+            ));
+        }
+        Ok(())
+    }
+
+    fn non_finite_grains(&self) -> Vec<u32> {
+        let g = &self.grains;
+        (0..g.len())
+            .filter(|&i| {
+                ![
+                    g.x[i],
+                    g.y[i],
+                    g.theta[i],
+                    g.vx[i],
+                    g.vy[i],
+                    g.omega[i],
+                    g.fx[i],
+                    g.fy[i],
+                    g.torque[i],
+                ]
+                .iter()
+                .all(|v| v.is_finite())
+            })
+            .map(|i| i as u32)
+            .collect()
+    }
+
+    fn fastest_grains(&self, count: usize) -> Vec<u32> {
+        let g = &self.grains;
+        let mut idx: Vec<u32> = (0..g.len() as u32).collect();
+        let speed = |i: u32| {
+            let i = i as usize;
+            g.vx[i].hypot(g.vy[i]) + g.omega[i].abs() * g.reach[i]
+        };
+        idx.sort_by(|a, b| speed(*b).total_cmp(&speed(*a)));
+        idx.truncate(count);
+        idx
+    }
+
+    /// The deepest overlap relative to its limit: (δ, limit, description, grains).
+    fn worst_overlap(&self) -> (f64, f64, String, Vec<u32>) {
+        let law = self.settings.law;
+        let (x, y) = self.disc_positions();
+        let r = &self.discs.radius;
+        let grain = &self.discs.grain;
+        let mut best = (0.0, 0.0, 0.0, String::new(), Vec::new());
+        for p in &self.list.pairs {
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            let overlap = r[i] + r[j] - (x[i] - x[j]).hypot(y[i] - y[j]);
+            let limit = law.overlap_limit(r[i], r[j]);
+            if overlap / limit > best.0 {
+                best = (
+                    overlap / limit,
+                    overlap,
+                    limit,
+                    format!("discs {i} and {j}"),
+                    vec![grain[i], grain[j]],
+                );
+            }
+        }
+        for w in self.walls.iter().filter(|w| w.active) {
+            for i in 0..r.len() {
+                let overlap = w.overlap(x[i], y[i], r[i]);
+                let limit = law.overlap_limit(r[i], r[i]);
+                if overlap / limit > best.0 {
+                    best = (
+                        overlap / limit,
+                        overlap,
+                        limit,
+                        format!("disc {i} and the {}", w.name),
+                        vec![grain[i]],
+                    );
+                }
+            }
+        }
+        (best.1, best.2, best.3, best.4)
+    }
+
+    /// Gravitational potential energy −Σ M·(g·X).
+    pub fn gravitational_energy(&self) -> f64 {
+        let g = &self.grains;
+        let [gx, gy] = self.settings.gravity;
+        (0..g.len()).map(|i| -g.mass[i] * (gx * g.x[i] + gy * g.y[i])).sum()
+    }
+
+    /// Elastic energy stored in contacts: Σ u(δ) + ½·κ_t·ξ², pairs and walls.
+    pub fn elastic_energy(&self) -> f64 {
+        let law = self.settings.law;
+        let kt = self.settings.contact.tangential_stiffness;
+        let (x, y) = self.disc_positions();
+        let r = &self.discs.radius;
+        let mut e = 0.0;
+        for (p, xi) in self.list.pairs.iter().zip(&self.list.xi) {
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            let overlap = r[i] + r[j] - (x[i] - x[j]).hypot(y[i] - y[j]);
+            if overlap > 0.0 {
+                e += law.energy(overlap) + 0.5 * kt * xi * xi;
+            }
+        }
+        for (k, w) in self.walls.iter().enumerate().filter(|(_, w)| w.active) {
+            for i in 0..r.len() {
+                let overlap = w.overlap(x[i], y[i], r[i]);
+                if overlap > 0.0 {
+                    e += law.energy(overlap) + 0.5 * kt * self.wall_xi[i][k] * self.wall_xi[i][k];
+                }
+            }
+        }
+        e
+    }
+
+    /// Total linear momentum Σ M·V.
+    pub fn momentum(&self) -> [f64; 2] {
+        let g = &self.grains;
+        let mut p = [0.0; 2];
+        for i in 0..g.len() {
+            p[0] += g.mass[i] * g.vx[i];
+            p[1] += g.mass[i] * g.vy[i];
+        }
+        p
+    }
+
+    /// Angular momentum about the origin: Σ (X × M·V + J·ω).
+    pub fn angular_momentum(&self) -> f64 {
+        let g = &self.grains;
+        (0..g.len())
+            .map(|i| g.mass[i] * (g.x[i] * g.vy[i] - g.y[i] * g.vx[i]) + g.inertia[i] * g.omega[i])
+            .sum()
+    }
+
+    /// Number of contacts (pairs and wall contacts with δ > 0).
+    pub fn contact_count(&self) -> usize {
+        let (x, y) = self.disc_positions();
+        let r = &self.discs.radius;
+        let pairs = self
+            .list
+            .pairs
+            .iter()
+            .filter(|p| {
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                (x[i] - x[j]).hypot(y[i] - y[j]) < r[i] + r[j]
+            })
+            .count();
+        let walls: usize = self
+            .walls
+            .iter()
+            .filter(|w| w.active)
+            .map(|w| (0..r.len()).filter(|&i| w.overlap(x[i], y[i], r[i]) > 0.0).count())
+            .sum();
+        pairs + walls
+    }
+}
+
+#[inline(always)]
+fn accumulate_kinetic(t: &mut GrainTotals, mass: f64, inertia: f64, reach: f64, vx: f64, vy: f64, w: f64) {
+    let v2 = vx * vx + vy * vy;
+    t.kinetic_translation += 0.5 * mass * v2;
+    t.kinetic_rotation += 0.5 * inertia * w * w;
+    t.max_speed_squared = t.max_speed_squared.max(v2);
+    t.max_spin_squared = t.max_spin_squared.max(w * w * reach * reach);
+}

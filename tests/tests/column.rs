@@ -1,0 +1,89 @@
+//! The column scene end to end through the library: a small column
+//! prepares, collapses and comes to rest; a seed names one result; thread
+//! counts do not change results; a failing scene is caught.
+
+use std::path::Path;
+
+use sim::column::{Column, RunError, Silent};
+use sim::failure::FailureKind;
+use sim::scene::Scene;
+
+fn small(overrides: &[&str]) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/small.toml");
+    let mut all: Vec<String> = vec![
+        "column.grains=120".into(),
+        "column.half_width=3.0".into(),
+        "contact.law=linear".into(),
+    ];
+    all.extend(overrides.iter().map(|s| s.to_string()));
+    Scene::load(&path, &all).unwrap()
+}
+
+fn run_in_pool(scene: Scene, threads: usize) -> (sim::column::Outcome, Vec<f64>) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut c = Column::new(scene).unwrap();
+        let o = c.run(&mut Silent).unwrap();
+        let (x, y) = c.world.disc_positions();
+        (o, x.iter().chain(y).copied().collect())
+    })
+}
+
+/// The column settles, spreads and rests: runout beyond R0, final height
+/// below H0, every disc above the floor (overlap < 0.1 d) and no disc lost.
+#[test]
+fn small_column_prepares_collapses_and_rests() {
+    let (o, xy) = run_in_pool(small(&["run.threads=1"]), 1);
+    assert_eq!(o.grains, 120);
+    assert!(o.aspect_ratio > 1.0 && o.aspect_ratio < 5.0, "a = {}", o.aspect_ratio);
+    assert!(o.runout > 1.5 * o.half_width, "R∞/R0 = {}", o.runout / o.half_width);
+    assert!(
+        o.final_height < 0.8 * o.initial_height,
+        "H∞/H0 = {}",
+        o.final_height / o.initial_height
+    );
+    let n = xy.len() / 2;
+    assert!(xy[n..].iter().all(|&y| y > 0.25 - 0.06), "a disc sank into the floor");
+    assert!(xy.iter().all(|v| v.is_finite()));
+}
+
+/// Same seed, same result (bit for bit); another seed, another column;
+/// one thread and two threads give identical results.
+#[test]
+fn determinism_for_a_seed_and_across_thread_counts() {
+    let short = ["collapse.max_time=400", "preparation.duration=3.0"];
+    let (a, xa) = run_in_pool(small(&[&short[..], &["run.threads=1"]].concat()), 1);
+    let (b, xb) = run_in_pool(small(&[&short[..], &["run.threads=1"]].concat()), 1);
+    assert_eq!(xa, xb, "two runs of one seed differ");
+    assert_eq!(a.steps, b.steps);
+    let (c, xc) = run_in_pool(small(&[&short[..], &["run.threads=2"]].concat()), 2);
+    assert_eq!(xa, xc, "one thread and two threads differ");
+    assert_eq!(a.steps, c.steps);
+    let (_, xd) = run_in_pool(small(&[&short[..], &["seed=2", "run.threads=1"]].concat()), 1);
+    assert_ne!(xa, xd);
+}
+
+/// A time step 40 times too large is caught as a numerical failure, with
+/// the step, time, grains and cause in the message; nothing non-finite is
+/// returned as a result.
+#[test]
+fn huge_time_step_is_caught_with_a_clear_message() {
+    for law in ["linear", "wca"] {
+        let scene = small(&[&format!("contact.law={law}"), "integration.dt=0.02", "run.threads=1"]);
+        let mut c = Column::new(scene).unwrap();
+        match c.run(&mut Silent) {
+            Err(RunError::Numerical { failure, .. }) => {
+                let msg = failure.to_string();
+                assert!(msg.contains("numerical failure at step"), "{msg}");
+                assert!(msg.contains("grains involved"), "{msg}");
+                assert!(msg.contains("time step"), "{msg}");
+                assert!(!failure.grains.is_empty());
+                assert!(matches!(
+                    failure.kind,
+                    FailureKind::Overlap { .. } | FailureKind::NonFinite | FailureKind::EnergyBlowUp { .. }
+                ));
+            }
+            other => panic!("{law}: expected a numerical failure, got {:?}", other.map(|o| o.runout)),
+        }
+    }
+}
