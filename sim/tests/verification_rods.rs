@@ -1,0 +1,104 @@
+//! Rods as rigid bodies through the shared force loop (MODEL.md §2, §4).
+
+mod common;
+use common::*;
+
+use sim::GrainSpec;
+use sim::placement;
+use sim::rng::Rng;
+use sim::walls::Wall;
+
+/// Single-disc grains routed through the rod path (derived disc states,
+/// reduction to grains) give exactly the disc engine's results.
+#[test]
+fn single_discs_through_the_rod_path_equal_the_disc_engine_bit_for_bit() {
+    let mut rng = Rng::new(4);
+    let radii: Vec<Vec<f64>> = (0..150).map(|_| vec![rng.range(0.25, 0.35)]).collect();
+    let placed = placement::place(&mut rng, &radii, 4.0, 0.4, DENSITY);
+    let mut s = settings(wca(), 0.5, 0.5, 1e-4);
+    s.gravity = [0.0, -9.81];
+    s.drag = 1.0;
+    s.rotational_drag = 1.0;
+    let walls = || vec![Wall::floor(), Wall::left(4.0), Wall::right(4.0)];
+    let mut discs = world(&placed.grains, walls(), s);
+    let mut rods = world(&placed.grains, walls(), s);
+    rods.set_rod_path(true);
+    assert!(rods.rod_path() && !discs.rod_path());
+    for step in 0..20_000 {
+        discs.step().unwrap();
+        rods.step().unwrap();
+        if step == 10_000 {
+            discs.remove_wall("left wall");
+            rods.remove_wall("left wall");
+        }
+    }
+    let g = (&discs.grains, &rods.grains);
+    assert!(discs.contact_count() > 100, "the test must exercise contacts");
+    for (a, b) in [(&g.0.x, &g.1.x), (&g.0.y, &g.1.y), (&g.0.vx, &g.1.vx), (&g.0.omega, &g.1.omega), (&g.0.theta, &g.1.theta)] {
+        assert!(a.iter().zip(b.iter()).all(|(p, q)| p == q), "paths differ");
+    }
+}
+
+/// A free rod (no force, no drag) translates and spins uniformly: X = X0 + V·t
+/// and θ = θ0 + ω·t to round-off, and its discs keep their spacing.
+#[test]
+fn free_rod_moves_and_spins_uniformly() {
+    let spec = GrainSpec {
+        x: 1.0,
+        y: 2.0,
+        theta: 0.3,
+        vx: 0.7,
+        vy: -0.2,
+        omega: 2.5,
+        radii: vec![0.3, 0.25, 0.35, 0.28, 0.32],
+    };
+    let dt = 1e-3;
+    let mut w = world(std::slice::from_ref(&spec), vec![], settings(linear(), 0.0, 0.0, dt));
+    let n = 10_000;
+    for _ in 0..n {
+        w.step().unwrap();
+    }
+    let t = n as f64 * dt;
+    let g = &w.grains;
+    // Round-off of 10^4 additions: n·ε·|value| ≈ 10^4 · 2.2e-16 · 25 ≈ 6e-11.
+    assert!((g.x[0] - (1.0 + 0.7 * t)).abs() < 1e-10);
+    assert!((g.y[0] - (2.0 - 0.2 * t)).abs() < 1e-10);
+    assert!((g.theta[0] - (0.3 + 2.5 * t)).abs() < 1e-10);
+    assert_eq!((g.vx[0], g.vy[0], g.omega[0]), (0.7, -0.2, 2.5), "f = {:?}", (g.fx[0], g.fy[0], g.torque[0]));
+    let (x, y) = w.disc_positions();
+    for k in 0..4 {
+        let spacing = (x[k + 1] - x[k]).hypot(y[k + 1] - y[k]);
+        let expected = spec.radii[k] + spec.radii[k + 1];
+        assert!((spacing / expected - 1.0).abs() < 1e-12, "spacing {k}: {spacing} vs {expected}");
+    }
+}
+
+/// With drag only, a rod's V and ω decay by the scheme's factor per step
+/// (1 − c)/(1 + c), c = α_g·dt/2M with α_g = N_l·α, and with
+/// α_g,r = α·Σ(1 + b_k²) for rotation (MODEL.md §4); to 1e-12.
+#[test]
+fn rod_drag_follows_the_model_coefficients() {
+    let r = 0.3;
+    let spec = GrainSpec {
+        vx: 1.0,
+        omega: 1.0,
+        radii: vec![r; 5],
+        ..GrainSpec::disc(0.0, 0.0, r)
+    };
+    let dt = 1e-3;
+    let mut s = settings(linear(), 0.0, 0.0, dt);
+    s.drag = 1.0;
+    s.rotational_drag = 1.0;
+    let mut w = world(&[spec], vec![], s);
+    let body = sim::grains::Body::new(&[r; 5], DENSITY);
+    let ct = 5.0 * dt / (2.0 * body.mass);
+    let cr = (5.0 + body.offsets.iter().map(|b| b * b).sum::<f64>()) * dt / (2.0 * body.inertia);
+    let n = 500;
+    for _ in 0..n {
+        w.step().unwrap();
+    }
+    let vt = ((1.0 - ct) / (1.0 + ct)).powi(n);
+    let wr = ((1.0 - cr) / (1.0 + cr)).powi(n);
+    assert!((w.grains.vx[0] / vt - 1.0).abs() < 1e-12, "V = {}, expected {vt}", w.grains.vx[0]);
+    assert!((w.grains.omega[0] / wr - 1.0).abs() < 1e-12, "ω = {}, expected {wr}", w.grains.omega[0]);
+}
