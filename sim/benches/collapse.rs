@@ -1,1 +1,58 @@
-fn main() {}
+//! Particle-steps per second of the collapse of the study's 2000-disc
+//! column with the `linear` law (data/scenes/bench-linear.toml), one
+//! thread and two. The column is prepared once (to rest); each sample
+//! clones the prepared world, removes the walls and times 400 steps.
+
+use std::path::Path;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sim::column::{Column, Silent};
+use sim::scene::Scene;
+
+const STEPS: u64 = 400;
+
+fn prepared(threads: usize) -> sim::World {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/bench-linear.toml");
+    let scene = Scene::load(
+        &path,
+        &[
+            format!("run.threads={threads}"),
+            "collapse.max_time=0.5".into(),
+            "collapse.min_time=0.0".into(),
+        ],
+    )
+    .unwrap();
+    let mut column = Column::new(scene).unwrap();
+    // Prepare to rest; the short collapse that follows is discarded (it ends
+    // in a time-limit error by construction).
+    let _ = column.run(&mut Silent);
+    column.world
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("collapse-2000-discs-linear");
+    group.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let world = pool.install(|| prepared(threads));
+        group.throughput(Throughput::Elements(STEPS * world.discs.len() as u64));
+        group.bench_function(format!("{threads}-thread"), |b| {
+            b.iter_batched(
+                || world.clone(),
+                |mut w| {
+                    pool.install(|| {
+                        for _ in 0..STEPS {
+                            w.step().unwrap();
+                        }
+                    });
+                    w
+                },
+                criterion::BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -101,6 +101,7 @@ impl StepSummary {
 }
 
 /// Grains, walls and the contact model, advanced by [`World::step`].
+#[derive(Clone)]
 pub struct World {
     pub grains: Grains,
     pub discs: Discs,

@@ -34,7 +34,13 @@ fn single_discs_through_the_rod_path_equal_the_disc_engine_bit_for_bit() {
     }
     let g = (&discs.grains, &rods.grains);
     assert!(discs.contact_count() > 100, "the test must exercise contacts");
-    for (a, b) in [(&g.0.x, &g.1.x), (&g.0.y, &g.1.y), (&g.0.vx, &g.1.vx), (&g.0.omega, &g.1.omega), (&g.0.theta, &g.1.theta)] {
+    for (a, b) in [
+        (&g.0.x, &g.1.x),
+        (&g.0.y, &g.1.y),
+        (&g.0.vx, &g.1.vx),
+        (&g.0.omega, &g.1.omega),
+        (&g.0.theta, &g.1.theta),
+    ] {
         assert!(a.iter().zip(b.iter()).all(|(p, q)| p == q), "paths differ");
     }
 }
@@ -64,12 +70,20 @@ fn free_rod_moves_and_spins_uniformly() {
     assert!((g.x[0] - (1.0 + 0.7 * t)).abs() < 1e-10);
     assert!((g.y[0] - (2.0 - 0.2 * t)).abs() < 1e-10);
     assert!((g.theta[0] - (0.3 + 2.5 * t)).abs() < 1e-10);
-    assert_eq!((g.vx[0], g.vy[0], g.omega[0]), (0.7, -0.2, 2.5), "f = {:?}", (g.fx[0], g.fy[0], g.torque[0]));
+    assert_eq!(
+        (g.vx[0], g.vy[0], g.omega[0]),
+        (0.7, -0.2, 2.5),
+        "f = {:?}",
+        (g.fx[0], g.fy[0], g.torque[0])
+    );
     let (x, y) = w.disc_positions();
     for k in 0..4 {
         let spacing = (x[k + 1] - x[k]).hypot(y[k + 1] - y[k]);
         let expected = spec.radii[k] + spec.radii[k + 1];
-        assert!((spacing / expected - 1.0).abs() < 1e-12, "spacing {k}: {spacing} vs {expected}");
+        assert!(
+            (spacing / expected - 1.0).abs() < 1e-12,
+            "spacing {k}: {spacing} vs {expected}"
+        );
     }
 }
 
@@ -99,6 +113,14 @@ fn rod_drag_follows_the_model_coefficients() {
     }
     let vt = ((1.0 - ct) / (1.0 + ct)).powi(n);
     let wr = ((1.0 - cr) / (1.0 + cr)).powi(n);
-    assert!((w.grains.vx[0] / vt - 1.0).abs() < 1e-12, "V = {}, expected {vt}", w.grains.vx[0]);
-    assert!((w.grains.omega[0] / wr - 1.0).abs() < 1e-12, "ω = {}, expected {wr}", w.grains.omega[0]);
+    assert!(
+        (w.grains.vx[0] / vt - 1.0).abs() < 1e-12,
+        "V = {}, expected {vt}",
+        w.grains.vx[0]
+    );
+    assert!(
+        (w.grains.omega[0] / wr - 1.0).abs() < 1e-12,
+        "ω = {}, expected {wr}",
+        w.grains.omega[0]
+    );
 }
