@@ -188,33 +188,25 @@ impl Law {
     /// increasing on the domain of every law); `None` if the load is beyond
     /// the failure limit of a pair of radius `radius`.
     pub fn overlap_under_load(&self, load: f64, radius: f64) -> Option<f64> {
-        let hi_limit = self.overlap_limit(radius, radius);
-        if self.force(hi_limit) < load {
-            return None;
-        }
-        let (mut lo, mut hi) = (0.0, hi_limit);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if self.force(mid) < load {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Some(0.5 * (lo + hi))
+        self.invert(|d| self.force(d), load, radius)
     }
 
     /// The overlap at which u(δ) = `energy` (impact of kinetic energy
     /// `energy` stopped by the elastic law alone), by bisection.
     pub fn overlap_for_energy(&self, energy: f64, radius: f64) -> Option<f64> {
-        let hi_limit = self.overlap_limit(radius, radius);
-        if self.energy(hi_limit) < energy {
+        self.invert(|d| self.energy(d), energy, radius)
+    }
+
+    /// Root of the increasing `f(δ) = target` on [0, limit], by bisection.
+    fn invert(&self, f: impl Fn(f64) -> f64, target: f64, radius: f64) -> Option<f64> {
+        let limit = self.overlap_limit(radius, radius);
+        if f(limit) < target {
             return None;
         }
-        let (mut lo, mut hi) = (0.0, hi_limit);
+        let (mut lo, mut hi) = (0.0, limit);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
-            if self.energy(mid) < energy {
+            if f(mid) < target {
                 lo = mid;
             } else {
                 hi = mid;

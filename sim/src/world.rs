@@ -521,11 +521,14 @@ impl World {
                 fy[k] = sum.1 + mass[i] * gy;
                 tq[k] = sum.2;
                 if KICK {
-                    let c = &coeffs[i];
-                    vx[k] = second_kick::<DRAG>(vx[k], fx[k], c.half_dt_over_mass, c.drag_after);
-                    vy[k] = second_kick::<DRAG>(vy[k], fy[k], c.half_dt_over_mass, c.drag_after);
-                    w[k] = second_kick::<DRAG>(w[k], tq[k], c.half_dt_over_inertia, c.rot_drag_after);
-                    accumulate_kinetic(&mut t, mass[i], inertia[i], reach[i], vx[k], vy[k], w[k]);
+                    let v = (&mut vx[k], &mut vy[k], &mut w[k]);
+                    finish_grain::<DRAG>(
+                        &coeffs[i],
+                        (fx[k], fy[k], tq[k]),
+                        v,
+                        (mass[i], inertia[i], reach[i]),
+                        &mut t,
+                    );
                 }
             }
             t
@@ -624,11 +627,14 @@ impl World {
                 fy[k] = sy + mass[gi] * gy;
                 tq[k] = st;
                 if KICK {
-                    let co = &coeffs[gi];
-                    vx[k] = second_kick::<DRAG>(vx[k], fx[k], co.half_dt_over_mass, co.drag_after);
-                    vy[k] = second_kick::<DRAG>(vy[k], fy[k], co.half_dt_over_mass, co.drag_after);
-                    w[k] = second_kick::<DRAG>(w[k], tq[k], co.half_dt_over_inertia, co.rot_drag_after);
-                    accumulate_kinetic(&mut t, mass[gi], inertia[gi], reach[gi], vx[k], vy[k], w[k]);
+                    let v = (&mut vx[k], &mut vy[k], &mut w[k]);
+                    finish_grain::<DRAG>(
+                        &coeffs[gi],
+                        (fx[k], fy[k], tq[k]),
+                        v,
+                        (mass[gi], inertia[gi], reach[gi]),
+                        &mut t,
+                    );
                 }
             }
             t
@@ -834,6 +840,22 @@ impl World {
             .sum();
         pairs + walls
     }
+}
+
+/// Second kick of one grain under its force and torque (fx, fy, τ), then
+/// its kinetic energy and speeds into `t`; `body` is (M, J, reach).
+#[inline(always)]
+fn finish_grain<const DRAG: bool>(
+    c: &Coefficients,
+    (fx, fy, torque): (f64, f64, f64),
+    (vx, vy, w): (&mut f64, &mut f64, &mut f64),
+    (mass, inertia, reach): (f64, f64, f64),
+    t: &mut GrainTotals,
+) {
+    *vx = second_kick::<DRAG>(*vx, fx, c.half_dt_over_mass, c.drag_after);
+    *vy = second_kick::<DRAG>(*vy, fy, c.half_dt_over_mass, c.drag_after);
+    *w = second_kick::<DRAG>(*w, torque, c.half_dt_over_inertia, c.rot_drag_after);
+    accumulate_kinetic(t, mass, inertia, reach, *vx, *vy, *w);
 }
 
 #[inline(always)]
