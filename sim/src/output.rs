@@ -25,7 +25,8 @@ pub fn write_atomically(path: &Path, body: impl FnOnce(&mut dyn Write) -> std::i
 /// Final state of every disc: disc, grain, x, y, radius, vx, vy, theta, omega.
 pub fn write_final_state(path: &Path, world: &World) -> std::io::Result<()> {
     write_atomically(path, |f| {
-        writeln!(f, "disc,grain,x,y,radius,vx,vy,theta,omega")?;
+        let header: Vec<&str> = schemas::FINAL_STATE_COLUMNS.iter().map(|(name, _)| *name).collect();
+        writeln!(f, "{}", header.join(","))?;
         let (x, y) = world.disc_positions();
         let (vx, vy) = world.disc_velocities();
         let d = &world.discs;

@@ -28,9 +28,9 @@ pub struct Scene {
     pub column: ColumnSettings,
     #[serde(default)]
     pub integration: Integration,
-    #[serde(default = "PhaseSettings::preparation")]
+    #[serde(default)]
     pub preparation: PhaseSettings,
-    #[serde(default = "PhaseSettings::collapse")]
+    #[serde(default)]
     pub collapse: PhaseSettings,
     #[serde(default)]
     pub rest: RestSettings,
@@ -225,26 +225,13 @@ pub struct PhaseSettings {
     pub duration: Option<f64>,
 }
 
-impl PhaseSettings {
-    fn preparation() -> Self {
-        PhaseSettings {
-            min_time: 1.0,
-            max_time: 200.0,
-            duration: None,
-        }
-    }
-    fn collapse() -> Self {
-        PhaseSettings {
-            min_time: 1.0,
-            max_time: 200.0,
-            duration: None,
-        }
-    }
-}
-
 impl Default for PhaseSettings {
     fn default() -> Self {
-        PhaseSettings::collapse()
+        PhaseSettings {
+            min_time: 1.0,
+            max_time: 200.0,
+            duration: None,
+        }
     }
 }
 
