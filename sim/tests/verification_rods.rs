@@ -124,3 +124,97 @@ fn rod_drag_follows_the_model_coefficients() {
         w.grains.omega[0]
     );
 }
+
+/// Over a small rod collapse (preparation and 2 time units after wall
+/// removal), every rod keeps its disc spacings r_k + r_{k+1} and its discs
+/// on one line to 1e-12 relative.
+#[test]
+fn rods_stay_rigid_through_a_collapse() {
+    use sim::column::{Column, Silent};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/small-rods.toml");
+    let over = [
+        "contact.law=linear",
+        "preparation.duration=3.0",
+        "collapse.max_time=2.0",
+        "run.threads=1",
+    ];
+    let scene = sim::scene::Scene::load(&path, &over.map(String::from)).unwrap();
+    let mut column = Column::new(scene).unwrap();
+    // The collapse ends at its time limit by construction.
+    assert!(matches!(
+        column.run(&mut Silent),
+        Err(sim::column::RunError::TimeLimit { .. })
+    ));
+    let w = &column.world;
+    let (x, y) = w.disc_positions();
+    let mut worst: f64 = 0.0;
+    for g in 0..w.grains.len() {
+        let discs = w.grains.discs_of(g);
+        let (ux, uy) = (w.grains.theta[g].cos(), w.grains.theta[g].sin());
+        for k in discs.start..discs.end - 1 {
+            let spacing = (x[k + 1] - x[k]).hypot(y[k + 1] - y[k]);
+            let expected = w.discs.radius[k] + w.discs.radius[k + 1];
+            worst = worst.max((spacing / expected - 1.0).abs());
+            // Distance of disc k from the grain's axis, relative to its spacing.
+            let off_axis = ((x[k] - w.grains.x[g]) * uy - (y[k] - w.grains.y[g]) * ux).abs();
+            worst = worst.max(off_axis / expected);
+        }
+    }
+    eprintln!("largest relative deviation from rigidity: {worst:.3e}");
+    assert!(worst < 1e-12, "largest deviation {worst}");
+    assert!(w.contact_count() > 100);
+}
+
+fn rod(x: f64, y: f64, theta: f64) -> GrainSpec {
+    GrainSpec {
+        theta,
+        radii: vec![0.3; 5],
+        ..GrainSpec::disc(x, y, 0.3)
+    }
+}
+
+fn rod_settings() -> sim::WorldSettings {
+    let mut s = settings(linear(), 0.5, 0.5, 1e-4);
+    s.gravity = [0.0, -9.81];
+    s.drag = 1.0;
+    s.rotational_drag = 1.0;
+    s
+}
+
+/// A rod dropped flat lands without turning (|ω| stays at round-off); one
+/// dropped tilted by 0.3 rad picks up rotation when its low end strikes.
+#[test]
+fn tilted_rod_picks_up_rotation_flat_rod_does_not() {
+    let mut flat = world(&[rod(0.0, 1.5, 0.0)], vec![Wall::floor()], rod_settings());
+    let mut tilted = world(&[rod(0.0, 1.5, 0.3)], vec![Wall::floor()], rod_settings());
+    let (mut flat_spin, mut tilted_spin): (f64, f64) = (0.0, 0.0);
+    for _ in 0..10_000 {
+        flat.step().unwrap();
+        tilted.step().unwrap();
+        flat_spin = flat_spin.max(flat.grains.omega[0].abs());
+        tilted_spin = tilted_spin.max(tilted.grains.omega[0].abs());
+    }
+    assert!(flat_spin < 1e-9, "flat rod spun at {flat_spin}");
+    assert!(tilted_spin > 1.0, "tilted rod reached only |ω| = {tilted_spin}");
+}
+
+/// A rod lying on the floor at its static overlap (each disc carrying its
+/// own weight, δ = m·g/κ_n) stays at rest: over 10^5 steps its centre moves
+/// less than 1e-9 and its orientation less than 1e-9 rad.
+#[test]
+fn rod_lying_on_the_floor_does_not_creep() {
+    let overlap = sim::grains::disc_mass(0.3, DENSITY) * 9.81 / 5714.644;
+    let mut w = world(&[rod(0.0, 0.3 - overlap, 0.0)], vec![Wall::floor()], rod_settings());
+    let (x0, y0, t0) = (w.grains.x[0], w.grains.y[0], w.grains.theta[0]);
+    for _ in 0..100_000 {
+        w.step().unwrap();
+    }
+    let g = &w.grains;
+    assert!(
+        (g.x[0] - x0).abs() < 1e-9 && (g.y[0] - y0).abs() < 1e-9,
+        "moved by ({}, {})",
+        g.x[0] - x0,
+        g.y[0] - y0
+    );
+    assert!((g.theta[0] - t0).abs() < 1e-9, "turned by {}", g.theta[0] - t0);
+}
