@@ -47,6 +47,53 @@ impl OverlapCheck {
     }
 }
 
+/// Force of the listed pair (i, j) with spring `spring`, or `None` (and
+/// the spring forgotten) when the discs do not overlap. Sets `exceeded`
+/// when the overlap reaches the law's limit.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_force<L: ElasticLaw, const FRICTION: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    d: &DiscView,
+    i: usize,
+    j: usize,
+    spring: &mut f64,
+    exceeded: &mut bool,
+) -> Option<PairForce> {
+    let dx = d.x[i] - d.x[j];
+    let dy = d.y[i] - d.y[j];
+    let dist2 = dx * dx + dy * dy;
+    let (ri, rj) = (d.radius[i], d.radius[j]);
+    let reach = ri + rj;
+    if dist2 >= reach * reach {
+        if FRICTION {
+            *spring = 0.0;
+        }
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let inv = 1.0 / dist;
+    let (nx, ny) = (dx * inv, dy * inv);
+    let overlap = reach - dist;
+    // A NaN here comes with NaN velocities, caught by the energy check.
+    *exceeded |= overlap >= law.overlap_limit(ri, rj);
+    let ai = ri - 0.5 * overlap;
+    let aj = rj - 0.5 * overlap;
+    let dvx = d.vx[i] - d.vx[j];
+    let dvy = d.vy[i] - d.vy[j];
+    let approach = -(dvx * nx + dvy * ny);
+    let vt = dvy * nx - dvx * ny - (ai * d.omega[i] + aj * d.omega[j]);
+    let (f, _) = resolve::<L, FRICTION>(law, params, overlap, approach, vt, spring, dt);
+    Some(PairForce {
+        fx: f.normal * nx - f.tangential * ny,
+        fy: f.normal * ny + f.tangential * nx,
+        torque_i: -ai * f.tangential,
+        torque_j: -aj * f.tangential,
+    })
+}
+
 /// Computes the forces of pairs `pairs` (with their springs `xi`) into `out`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -62,37 +109,51 @@ pub fn pair_forces<L: ElasticLaw, const FRICTION: bool>(
     let mut exceeded = false;
     for ((p, spring), o) in pairs.iter().zip(xi.iter_mut()).zip(out.iter_mut()) {
         let (i, j) = (p[0] as usize, p[1] as usize);
-        let dx = d.x[i] - d.x[j];
-        let dy = d.y[i] - d.y[j];
-        let dist2 = dx * dx + dy * dy;
-        let (ri, rj) = (d.radius[i], d.radius[j]);
-        let reach = ri + rj;
-        if dist2 >= reach * reach {
-            *o = PairForce::default();
-            if FRICTION {
-                *spring = 0.0;
-            }
-            continue;
+        *o = pair_force::<L, FRICTION>(law, params, dt, d, i, j, spring, &mut exceeded).unwrap_or_default();
+    }
+    OverlapCheck { exceeded }
+}
+
+/// Per-disc sums of pair forces and torques (scratch of the serial path).
+#[derive(Clone, Debug, Default)]
+pub struct PairSums {
+    pub fx: Vec<f64>,
+    pub fy: Vec<f64>,
+    pub torque: Vec<f64>,
+}
+
+/// Serial path: computes every pair's force once and adds it to both discs
+/// in pair order. Each disc then receives its terms in the same order as
+/// [`gather_pairs`] sums them (pairs where it is second come first in the
+/// list), so both paths give the same bits; skipped non-contacts would only
+/// have added +0.
+#[allow(clippy::too_many_arguments)]
+pub fn scatter_pair_forces<L: ElasticLaw, const FRICTION: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    d: &DiscView,
+    pairs: &[[u32; 2]],
+    xi: &mut [f64],
+    sums: &mut PairSums,
+) -> OverlapCheck {
+    let n = d.radius.len();
+    for v in [&mut sums.fx, &mut sums.fy, &mut sums.torque] {
+        v.clear();
+        v.resize(n, 0.0);
+    }
+    let (sx, sy, st) = (&mut sums.fx[..n], &mut sums.fy[..n], &mut sums.torque[..n]);
+    let mut exceeded = false;
+    for (p, spring) in pairs.iter().zip(xi.iter_mut()) {
+        let (i, j) = (p[0] as usize, p[1] as usize);
+        if let Some(f) = pair_force::<L, FRICTION>(law, params, dt, d, i, j, spring, &mut exceeded) {
+            sx[i] += f.fx;
+            sy[i] += f.fy;
+            st[i] += f.torque_i;
+            sx[j] -= f.fx;
+            sy[j] -= f.fy;
+            st[j] += f.torque_j;
         }
-        let dist = dist2.sqrt();
-        let inv = 1.0 / dist;
-        let (nx, ny) = (dx * inv, dy * inv);
-        let overlap = reach - dist;
-        // A NaN here comes with NaN velocities, caught by the energy check.
-        exceeded |= overlap >= law.overlap_limit(ri, rj);
-        let ai = ri - 0.5 * overlap;
-        let aj = rj - 0.5 * overlap;
-        let dvx = d.vx[i] - d.vx[j];
-        let dvy = d.vy[i] - d.vy[j];
-        let approach = -(dvx * nx + dvy * ny);
-        let vt = dvy * nx - dvx * ny - (ai * d.omega[i] + aj * d.omega[j]);
-        let (f, _) = resolve::<L, FRICTION>(law, params, overlap, approach, vt, spring, dt);
-        *o = PairForce {
-            fx: f.normal * nx - f.tangential * ny,
-            fy: f.normal * ny + f.tangential * nx,
-            torque_i: -ai * f.tangential,
-            torque_j: -aj * f.tangential,
-        };
     }
     OverlapCheck { exceeded }
 }

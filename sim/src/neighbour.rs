@@ -33,6 +33,8 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     cell_discs: Vec<u32>,
+    /// Disc data copied into cell order: (x, y, radius, grain) per slot.
+    sorted: Vec<SortedDisc>,
     old_pairs: Vec<[u32; 2]>,
     old_xi: Vec<f64>,
     old_start: Vec<u32>,
@@ -122,6 +124,17 @@ impl NeighbourList {
                 self.old_start[c] += 1;
             }
         }
+        self.sorted.clear();
+        self.sorted.extend(self.cell_discs.iter().map(|&i| {
+            let i = i as usize;
+            SortedDisc {
+                x: x[i],
+                y: y[i],
+                radius: radius[i],
+                index: i as u32,
+                grain: grain[i],
+            }
+        }));
 
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.xi, &mut self.old_xi);
@@ -135,20 +148,20 @@ impl NeighbourList {
             let c = self.cell_of[i] as usize;
             let (cx, cy) = (c % nx, c / nx);
             let segment = self.pairs.len();
-            for ny_ in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                for nx_ in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                    let cc = ny_ * nx + nx_;
-                    for &j in &self.cell_discs[self.cell_start[cc] as usize..self.cell_start[cc + 1] as usize] {
-                        let ju = j as usize;
-                        if ju <= i || grain[ju] == grain[i] {
-                            continue;
-                        }
-                        let dx = x[i] - x[ju];
-                        let dy = y[i] - y[ju];
-                        let range = radius[i] + radius[ju] + self.skin;
-                        if dx * dx + dy * dy < range * range {
-                            self.pairs.push([i as u32, j]);
-                        }
+            let (xi, yi, ri, gi) = (x[i], y[i], radius[i] + self.skin, grain[i]);
+            let (first, last) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+            for row in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                // Cells (first..=last, row) are consecutive in row-major order.
+                let run = self.cell_start[row * nx + first] as usize..self.cell_start[row * nx + last + 1] as usize;
+                for cand in &self.sorted[run] {
+                    if cand.index as usize <= i || cand.grain == gi {
+                        continue;
+                    }
+                    let dx = xi - cand.x;
+                    let dy = yi - cand.y;
+                    let range = ri + cand.radius;
+                    if dx * dx + dy * dy < range * range {
+                        self.pairs.push([i as u32, cand.index]);
                     }
                 }
             }
@@ -219,6 +232,17 @@ impl NeighbourList {
             .ok()
             .map(|k| lo + k)
     }
+}
+
+/// One disc's data in cell order, so that the candidates of a row of three
+/// cells are read as one contiguous run.
+#[derive(Clone, Copy, Debug, Default)]
+struct SortedDisc {
+    x: f64,
+    y: f64,
+    radius: f64,
+    index: u32,
+    grain: u32,
 }
 
 /// max_i (x_i − x0_i)² + (y_i − y0_i)².

@@ -8,7 +8,9 @@ use std::time::{Duration, Instant};
 
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
-use crate::forces::{DiscView, OverlapCheck, PairForce, gather_pairs, pair_forces, wall_forces};
+use crate::forces::{
+    DiscView, OverlapCheck, PairForce, PairSums, gather_pairs, pair_forces, scatter_pair_forces, wall_forces,
+};
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
@@ -112,6 +114,8 @@ pub struct World {
     coefficients: Vec<Coefficients>,
     list: NeighbourList,
     pair_out: Vec<PairForce>,
+    /// Serial path: pair forces summed per disc as they are computed.
+    pair_sums: PairSums,
     pair_checks: Vec<OverlapCheck>,
     disc_checks: Vec<OverlapCheck>,
     grain_totals: Vec<GrainTotals>,
@@ -138,6 +142,7 @@ impl World {
             coefficients: Vec::new(),
             list: NeighbourList::new(settings.skin),
             pair_out: Vec::new(),
+            pair_sums: PairSums::default(),
             pair_checks: Vec::new(),
             disc_checks: vec![OverlapCheck::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
@@ -439,14 +444,26 @@ impl World {
                 }
             };
             let pairs = &self.list.pairs;
-            let (sxi, sout) = (Shared::new(&mut self.list.xi), Shared::new(&mut self.pair_out));
-            for_each_chunk(threads, pairs.len(), PAIR_CHUNK, &mut self.pair_checks, |r| {
-                // SAFETY: chunks are disjoint ranges of the pair list.
-                let (xi, out) = unsafe { (sxi.range(r.clone()), sout.range(r.clone())) };
-                pair_forces::<L, FRICTION>(&law, &params, dt, &view, &pairs[r], xi, out)
-            });
-            for c in &self.pair_checks {
-                pair_check = pair_check.merge(*c);
+            if threads == 1 {
+                pair_check = scatter_pair_forces::<L, FRICTION>(
+                    &law,
+                    &params,
+                    dt,
+                    &view,
+                    pairs,
+                    &mut self.list.xi,
+                    &mut self.pair_sums,
+                );
+            } else {
+                let (sxi, sout) = (Shared::new(&mut self.list.xi), Shared::new(&mut self.pair_out));
+                for_each_chunk(threads, pairs.len(), PAIR_CHUNK, &mut self.pair_checks, |r| {
+                    // SAFETY: chunks are disjoint ranges of the pair list.
+                    let (xi, out) = unsafe { (sxi.range(r.clone()), sout.range(r.clone())) };
+                    pair_forces::<L, FRICTION>(&law, &params, dt, &view, &pairs[r], xi, out)
+                });
+                for c in &self.pair_checks {
+                    pair_check = pair_check.merge(*c);
+                }
             }
         }
         let mut totals = if self.rod_path {
@@ -488,6 +505,7 @@ impl World {
         let coeffs = &self.coefficients;
         let list = &self.list;
         let out = &self.pair_out;
+        let (serial, sums) = (threads == 1, &self.pair_sums);
         for_each_chunk(threads, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
             let (fx, fy, tq, vx, vy, w, wall_xi) = unsafe {
@@ -503,7 +521,11 @@ impl World {
             };
             let mut t = GrainTotals::default();
             for (k, i) in r.enumerate() {
-                let mut sum = gather_pairs(list, out, i);
+                let mut sum = if serial {
+                    (sums.fx[i], sums.fy[i], sums.torque[i])
+                } else {
+                    gather_pairs(list, out, i)
+                };
                 if has_walls {
                     let state = [x[i], y[i], vx[k], vy[k], w[k], radius[i]];
                     wall_forces::<L, FRICTION>(
@@ -556,6 +578,7 @@ impl World {
         let (x, y, vx, vy, w, radius) = (&d.x, &d.y, &d.vx, &d.vy, &d.omega, &d.radius);
         let list = &self.list;
         let out = &self.pair_out;
+        let (serial, sums) = (threads == 1, &self.pair_sums);
         for_each_chunk(threads, n, DISC_CHUNK, &mut self.disc_checks, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
             let (fx, fy, tq, wall_xi) = unsafe {
@@ -568,7 +591,11 @@ impl World {
             };
             let mut check = OverlapCheck::default();
             for (k, i) in r.enumerate() {
-                let mut sum = gather_pairs(list, out, i);
+                let mut sum = if serial {
+                    (sums.fx[i], sums.fy[i], sums.torque[i])
+                } else {
+                    gather_pairs(list, out, i)
+                };
                 if has_walls {
                     let state = [x[i], y[i], vx[i], vy[i], w[i], radius[i]];
                     wall_forces::<L, FRICTION>(&law, &params, dt, walls, state, &mut wall_xi[k], &mut sum, &mut check);
