@@ -218,3 +218,87 @@ fn rod_lying_on_the_floor_does_not_creep() {
     );
     assert!((g.theta[0] - t0).abs() < 1e-9, "turned by {}", g.theta[0] - t0);
 }
+
+/// Two frictionless, undamped rods colliding off-centre (no gravity, no
+/// drag): linear momentum and angular momentum about the origin are kept to
+/// round-off (the force pair acts at one contact point), and kinetic energy
+/// after separation equals the energy before to 1e-5 (the velocity-Verlet
+/// error at 800 steps per contact period).
+#[test]
+fn colliding_rods_conserve_momentum_angular_momentum_and_energy() {
+    let moving = GrainSpec {
+        vx: 1.0,
+        ..rod(0.0, 0.0, 0.0)
+    };
+    // Vertical rod ahead, its centre 0.5 above the line of approach.
+    let target = rod(3.2, 0.5, std::f64::consts::FRAC_PI_2);
+    let mut w = world(&[moving, target], vec![], settings(linear(), 0.0, 0.0, 1e-4));
+    let (p0, l0, e0) = (w.momentum(), w.angular_momentum(), total_energy(&w));
+    let mut touched = false;
+    for _ in 0..40_000 {
+        w.step().unwrap();
+        touched |= w.contact_count() > 0;
+    }
+    assert!(touched && w.contact_count() == 0, "the rods must collide and separate");
+    assert!(
+        w.grains.omega[1].abs() > 0.1,
+        "an off-centre hit spins the target (ω = {})",
+        w.grains.omega[1]
+    );
+    let (p1, l1, e1) = (w.momentum(), w.angular_momentum(), total_energy(&w));
+    let m = w.grains.mass[0];
+    assert!(
+        (p1[0] - p0[0]).abs() < 1e-13 * m && (p1[1] - p0[1]).abs() < 1e-13 * m,
+        "{p0:?} → {p1:?}"
+    );
+    assert!((l1 - l0).abs() < 1e-12 * m, "angular momentum {l0} → {l1}");
+    assert!(((e1 - e0) / e0).abs() < 1e-5, "energy {e0} → {e1}");
+}
+
+/// A rod lying along an incline of angle φ (gravity tilted) cannot roll:
+/// it sticks for tan φ < μ and slides above with acceleration
+/// g·(sin φ − μ·cos φ) (1 %). Sticking means no creep: without tangential
+/// damping the springs keep oscillating about the static deflection
+/// ξ_s = M·g·sin φ/(N_l·κ_t), so the rod stays within 2·ξ_s of where it was.
+#[test]
+fn rod_on_incline_sticks_below_tan_mu_and_slides_above() {
+    let mu = 0.4;
+    let g = 9.81;
+    for (phi, slides) in [(0.3f64.atan(), false), (0.6f64.atan(), true)] {
+        let mut s = settings(linear(), 5.0, mu, 1e-4);
+        s.gravity = [g * phi.sin(), -g * phi.cos()];
+        let overlap = sim::grains::disc_mass(0.3, DENSITY) * g * phi.cos() / 5714.644;
+        let mut w = world(&[rod(0.0, 0.3 - overlap, 0.0)], vec![Wall::floor()], s);
+        for _ in 0..2000 {
+            w.step().unwrap();
+        }
+        let (x0, v0, t0) = (w.grains.x[0], w.grains.vx[0], w.time);
+        for _ in 0..10_000 {
+            w.step().unwrap();
+        }
+        let dt = w.time - t0;
+        if slides {
+            // Mean acceleration from the displacement: x − x0 = v0·Δt + a·Δt²/2.
+            let a = 2.0 * (w.grains.x[0] - x0 - v0 * dt) / (dt * dt);
+            let expected = g * (phi.sin() - mu * phi.cos());
+            assert!(
+                (a / expected - 1.0).abs() < 0.01,
+                "φ = {phi}: a = {a}, expected {expected}"
+            );
+        } else {
+            let static_deflection = w.grains.mass[0] * g * phi.sin() / (5.0 * 5714.644);
+            let moved = (w.grains.x[0] - x0).abs();
+            assert!(
+                moved <= 2.0 * static_deflection,
+                "φ = {phi}: a sticking rod moved {moved} (ξ_s = {static_deflection})"
+            );
+        }
+        // Friction below the centre of mass tilts the load between the discs a
+        // little, but nothing rolls: |ω|·r stays far below the speed.
+        let (omega, v) = (w.grains.omega[0], w.grains.vx[0]);
+        assert!(
+            omega.abs() * 0.3 < 1e-3 * v.abs().max(1.0),
+            "φ = {phi}: ω = {omega} at speed {v}"
+        );
+    }
+}

@@ -107,7 +107,7 @@ fn run(path: PathBuf, output: Option<PathBuf>, overrides: &[String], quiet: bool
             Some(choice) => eprintln!("time step chosen: {choice}"),
             None => eprintln!("time step fixed by the scene: dt = {:.4e}", w.settings().dt),
         }
-        let mut progress = Progress::new(quiet);
+        let mut progress = Progress::new(quiet, column.scene.column.half_width);
         let result = column.run(&mut progress);
         progress.finish();
         match result {
@@ -192,10 +192,12 @@ struct Progress {
     bar: ProgressBar,
     last: Instant,
     max_time: f64,
+    /// R0, for the aspect ratio printed when the walls are removed.
+    half_width: f64,
 }
 
 impl Progress {
-    fn new(quiet: bool) -> Self {
+    fn new(quiet: bool, half_width: f64) -> Self {
         let target = if quiet || !std::io::stderr().is_terminal() {
             ProgressDrawTarget::hidden()
         } else {
@@ -211,6 +213,7 @@ impl Progress {
             bar,
             last: Instant::now(),
             max_time: 1.0,
+            half_width,
         }
     }
     fn finish(&self) {
@@ -219,7 +222,13 @@ impl Progress {
 }
 
 impl Observer for Progress {
-    fn phase_started(&mut self, phase: Phase, settings: &PhaseSettings, _world: &World) {
+    fn phase_started(&mut self, phase: Phase, settings: &PhaseSettings, world: &World) {
+        if phase == Phase::Collapse {
+            let h0 = sim::column::top(world);
+            let a = h0 / self.half_width;
+            self.bar
+                .suspend(|| eprintln!("prepared: H0 = {h0:.4}, a = H0/R0 = {a:.4}; walls removed at t = 0"));
+        }
         self.max_time = settings.duration.unwrap_or(settings.max_time);
         self.bar.reset();
         self.bar.set_prefix(phase.name());
