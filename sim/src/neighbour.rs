@@ -35,6 +35,8 @@ pub struct NeighbourList {
     cell_discs: Vec<u32>,
     /// Disc data copied into cell order: (x, y, radius, grain) per slot.
     sorted: Vec<SortedDisc>,
+    /// Pairs as the stencil finds them, before bucketing by first disc.
+    found: Vec<[u32; 2]>,
     old_pairs: Vec<[u32; 2]>,
     old_xi: Vec<f64>,
     old_start: Vec<u32>,
@@ -141,32 +143,57 @@ impl NeighbourList {
         std::mem::swap(&mut self.start, &mut self.old_start);
         let had_list = keep_history && self.old_start.len() == n + 1;
 
-        self.pairs.clear();
-        self.start.clear();
-        self.start.push(0);
-        for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            let (cx, cy) = (c % nx, c / nx);
-            let segment = self.pairs.len();
-            let (xi, yi, ri, gi) = (x[i], y[i], radius[i] + self.skin, grain[i]);
-            let (first, last) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
-            for row in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                // Cells (first..=last, row) are consecutive in row-major order.
-                let run = self.cell_start[row * nx + first] as usize..self.cell_start[row * nx + last + 1] as usize;
-                for cand in &self.sorted[run] {
-                    if cand.index as usize <= i || cand.grain == gi {
-                        continue;
-                    }
-                    let dx = xi - cand.x;
-                    let dy = yi - cand.y;
-                    let range = ri + cand.radius;
-                    if dx * dx + dy * dy < range * range {
-                        self.pairs.push([i as u32, cand.index]);
+        // Half stencil in cell order: from slot s, the rest of its cell and
+        // the next cell of the row (one run), and the three cells of the row
+        // above (a second run). Every unordered pair is met once.
+        self.found.clear();
+        for cy in 0..ny {
+            for cx in 0..nx {
+                let c = cy * nx + cx;
+                let same_row_end = self.cell_start[c + 1 + usize::from(cx + 1 < nx)] as usize;
+                let above = (cy + 1 < ny).then(|| {
+                    let row = (cy + 1) * nx;
+                    self.cell_start[row + cx.saturating_sub(1)] as usize
+                        ..self.cell_start[row + (cx + 1).min(nx - 1) + 1] as usize
+                });
+                for s in self.cell_start[c] as usize..self.cell_start[c + 1] as usize {
+                    let a = self.sorted[s];
+                    let reach_a = a.radius + self.skin;
+                    let runs = [s + 1..same_row_end, above.clone().unwrap_or(0..0)];
+                    for run in runs {
+                        for b in &self.sorted[run] {
+                            let dx = a.x - b.x;
+                            let dy = a.y - b.y;
+                            let range = reach_a + b.radius;
+                            if a.grain != b.grain && dx * dx + dy * dy < range * range {
+                                self.found.push([a.index.min(b.index), a.index.max(b.index)]);
+                            }
+                        }
                     }
                 }
             }
-            self.pairs[segment..].sort_unstable_by_key(|p| p[1]);
-            self.start.push(self.pairs.len() as u32);
+        }
+        // Bucket by first disc (counting sort), then order each disc's pairs
+        // by second disc: the list is sorted by (i, j).
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for p in &self.found {
+            self.start[p[0] as usize + 1] += 1;
+        }
+        for i in 0..n {
+            self.start[i + 1] += self.start[i];
+        }
+        self.pairs.clear();
+        self.pairs.resize(self.found.len(), [0, 0]);
+        self.cell_of.clear();
+        self.cell_of.extend_from_slice(&self.start[..n]);
+        for p in &self.found {
+            let slot = &mut self.cell_of[p[0] as usize];
+            self.pairs[*slot as usize] = *p;
+            *slot += 1;
+        }
+        for i in 0..n {
+            self.pairs[self.start[i] as usize..self.start[i + 1] as usize].sort_unstable_by_key(|p| p[1]);
         }
 
         // Carry the tangential history over (merge of two sorted segments).
