@@ -29,6 +29,26 @@ pub struct ContactForce {
     pub tangential: f64,
 }
 
+/// Energy dissipated by contacts (energy), accumulated when WORK is on.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Dissipation {
+    /// Work of the normal viscous term: Σ (F_n − f_el(δ))·δ̇·dt.
+    pub normal_damping: f64,
+    /// Work lost to friction while sliding, −F_t·v_t·dt − Δ(½·κ_t·ξ²), plus
+    /// the spring energy of contacts that open.
+    pub friction: f64,
+}
+
+impl Dissipation {
+    #[inline(always)]
+    pub fn merge(self, o: Self) -> Self {
+        Dissipation {
+            normal_damping: self.normal_damping + o.normal_damping,
+            friction: self.friction + o.friction,
+        }
+    }
+}
+
 /// Resolves one contact of overlap δ > 0.
 ///
 /// `approach_rate` is δ̇ (minus the relative normal velocity of the two
@@ -37,9 +57,10 @@ pub struct ContactForce {
 /// `xi` the accumulated tangential displacement, updated here:
 /// ξ ← ξ + v_t·dt, F_t = −κ_t·ξ, capped at μ·|F_n| with ξ cut back to
 /// μ·|F_n|/κ_t when sliding. Returns the forces and whether the contact
-/// slides.
+/// slides; with WORK adds the step's dissipation to `work`.
 #[inline(always)]
-pub fn resolve<L: ElasticLaw, const FRICTION: bool>(
+#[allow(clippy::too_many_arguments)]
+pub fn resolve<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     overlap: f64,
@@ -47,10 +68,15 @@ pub fn resolve<L: ElasticLaw, const FRICTION: bool>(
     tangential_velocity: f64,
     xi: &mut f64,
     dt: f64,
+    work: &mut Dissipation,
 ) -> (ContactForce, bool) {
-    let mut normal = law.force(overlap) + params.normal_damping * approach_rate;
+    let elastic = law.force(overlap);
+    let mut normal = elastic + params.normal_damping * approach_rate;
     if params.clamp_attractive && normal < 0.0 {
         normal = 0.0;
+    }
+    if WORK {
+        work.normal_damping += (normal - elastic) * approach_rate * dt;
     }
     if !FRICTION {
         return (
@@ -69,6 +95,13 @@ pub fn resolve<L: ElasticLaw, const FRICTION: bool>(
         let sign = spring.signum();
         tangential = -cap * sign;
         spring = sign * cap / params.tangential_stiffness;
+        if WORK {
+            // Sliding, the force μ·|F_n| works against v_t and the spring
+            // changes by ½·κ_t·(ξ² − ξ_old²); a sticking spring,
+            // F_t = −κ_t·ξ, stores and returns its energy.
+            let kt = params.tangential_stiffness;
+            work.friction -= tangential * tangential_velocity * dt + 0.5 * kt * (spring * spring - *xi * *xi);
+        }
     }
     *xi = spring;
     (ContactForce { normal, tangential }, sliding)
@@ -91,17 +124,18 @@ mod tests {
     #[test]
     fn coulomb_cap_cuts_the_spring_back() {
         let law = Linear { stiffness: 1000.0 };
+        let mut w = Dissipation::default();
         let mut xi = 0.0;
         // δ = 0.01 → F_n = 10 (+ damping 0.5·2 = 1) = 11; cap = 0.5·11 = 5.5.
         // Trial spring 0.1 → trial force −10, beyond the cap: slides.
-        let (f, sliding) = resolve::<_, true>(&law, &params(0.5), 0.01, 2.0, 1.0, &mut xi, 0.1);
+        let (f, sliding) = resolve::<_, true, false>(&law, &params(0.5), 0.01, 2.0, 1.0, &mut xi, 0.1, &mut w);
         assert!(sliding);
         assert_eq!(f.normal, 11.0);
         assert_eq!(f.tangential, -5.5);
         assert!((xi - 0.055).abs() < 1e-15);
         // Below the cap the spring is kept as it is.
         let mut xi = 0.0;
-        let (f, sliding) = resolve::<_, true>(&law, &params(0.5), 0.01, 2.0, 0.1, &mut xi, 0.1);
+        let (f, sliding) = resolve::<_, true, false>(&law, &params(0.5), 0.01, 2.0, 0.1, &mut xi, 0.1, &mut w);
         assert!(!sliding);
         assert!((f.tangential + 1.0).abs() < 1e-12);
         assert!((xi - 0.01).abs() < 1e-15);
@@ -110,10 +144,11 @@ mod tests {
     #[test]
     fn frictionless_keeps_no_history_and_clamp_works() {
         let law = Linear { stiffness: 1000.0 };
+        let mut w = Dissipation::default();
         let mut xi = 0.25;
         let mut p = params(0.0);
         p.clamp_attractive = true;
-        let (f, _) = resolve::<_, false>(&law, &p, 0.001, -10.0, 3.0, &mut xi, 0.1);
+        let (f, _) = resolve::<_, false, false>(&law, &p, 0.001, -10.0, 3.0, &mut xi, 0.1, &mut w);
         assert_eq!(xi, 0.25);
         assert_eq!(f.normal, 0.0); // 1 − 5 clamped to zero
         assert_eq!(f.tangential, 0.0);

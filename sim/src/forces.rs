@@ -4,7 +4,7 @@
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
-use crate::contact::{ContactParams, resolve};
+use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::ElasticLaw;
 use crate::neighbour::NeighbourList;
 use crate::walls::{MAX_WALLS, Wall};
@@ -31,28 +31,31 @@ pub struct DiscView<'a> {
     pub radius: &'a [f64],
 }
 
-/// Whether some overlap of a pass reached the law's limit (the failing
-/// contact is looked up afterwards, off the hot path).
+/// What a pass over contacts found: whether some overlap reached the law's
+/// limit (the failing contact is looked up afterwards, off the hot path),
+/// and the energy its contacts dissipated (when WORK is on).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct OverlapCheck {
+pub struct ContactTotals {
     pub exceeded: bool,
+    pub work: Dissipation,
 }
 
-impl OverlapCheck {
+impl ContactTotals {
     #[inline(always)]
     pub fn merge(self, other: Self) -> Self {
-        OverlapCheck {
+        ContactTotals {
             exceeded: self.exceeded | other.exceeded,
+            work: self.work.merge(other.work),
         }
     }
 }
 
 /// Force of the listed pair (i, j) with spring `spring`, or `None` (and
-/// the spring forgotten) when the discs do not overlap. Sets `exceeded`
-/// when the overlap reaches the law's limit.
+/// the spring forgotten, its energy dissipated) when the discs do not
+/// overlap. Sets `totals.exceeded` when the overlap reaches the law's limit.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn pair_force<L: ElasticLaw, const FRICTION: bool>(
+fn pair_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
@@ -60,7 +63,7 @@ fn pair_force<L: ElasticLaw, const FRICTION: bool>(
     i: usize,
     j: usize,
     spring: &mut f64,
-    exceeded: &mut bool,
+    totals: &mut ContactTotals,
 ) -> Option<PairForce> {
     let dx = d.x[i] - d.x[j];
     let dy = d.y[i] - d.y[j];
@@ -69,6 +72,9 @@ fn pair_force<L: ElasticLaw, const FRICTION: bool>(
     let reach = ri + rj;
     if dist2 >= reach * reach {
         if FRICTION {
+            if WORK {
+                totals.work.friction += 0.5 * params.tangential_stiffness * *spring * *spring;
+            }
             *spring = 0.0;
         }
         return None;
@@ -78,14 +84,14 @@ fn pair_force<L: ElasticLaw, const FRICTION: bool>(
     let (nx, ny) = (dx * inv, dy * inv);
     let overlap = reach - dist;
     // A NaN here comes with NaN velocities, caught by the energy check.
-    *exceeded |= overlap >= law.overlap_limit(ri, rj);
+    totals.exceeded |= overlap >= law.overlap_limit(ri, rj);
     let ai = ri - 0.5 * overlap;
     let aj = rj - 0.5 * overlap;
     let dvx = d.vx[i] - d.vx[j];
     let dvy = d.vy[i] - d.vy[j];
     let approach = -(dvx * nx + dvy * ny);
     let vt = dvy * nx - dvx * ny - (ai * d.omega[i] + aj * d.omega[j]);
-    let (f, _) = resolve::<L, FRICTION>(law, params, overlap, approach, vt, spring, dt);
+    let (f, _) = resolve::<L, FRICTION, WORK>(law, params, overlap, approach, vt, spring, dt, &mut totals.work);
     Some(PairForce {
         fx: f.normal * nx - f.tangential * ny,
         fy: f.normal * ny + f.tangential * nx,
@@ -97,7 +103,7 @@ fn pair_force<L: ElasticLaw, const FRICTION: bool>(
 /// Computes the forces of pairs `pairs` (with their springs `xi`) into `out`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn pair_forces<L: ElasticLaw, const FRICTION: bool>(
+pub fn pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
@@ -105,13 +111,13 @@ pub fn pair_forces<L: ElasticLaw, const FRICTION: bool>(
     pairs: &[[u32; 2]],
     xi: &mut [f64],
     out: &mut [PairForce],
-) -> OverlapCheck {
-    let mut exceeded = false;
+) -> ContactTotals {
+    let mut totals = ContactTotals::default();
     for ((p, spring), o) in pairs.iter().zip(xi.iter_mut()).zip(out.iter_mut()) {
         let (i, j) = (p[0] as usize, p[1] as usize);
-        *o = pair_force::<L, FRICTION>(law, params, dt, d, i, j, spring, &mut exceeded).unwrap_or_default();
+        *o = pair_force::<L, FRICTION, WORK>(law, params, dt, d, i, j, spring, &mut totals).unwrap_or_default();
     }
-    OverlapCheck { exceeded }
+    totals
 }
 
 /// Per-disc sums of pair forces and torques (scratch of the serial path).
@@ -128,7 +134,7 @@ pub struct PairSums {
 /// list), so both paths give the same bits; skipped non-contacts would only
 /// have added +0.
 #[allow(clippy::too_many_arguments)]
-pub fn scatter_pair_forces<L: ElasticLaw, const FRICTION: bool>(
+pub fn scatter_pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
@@ -136,17 +142,17 @@ pub fn scatter_pair_forces<L: ElasticLaw, const FRICTION: bool>(
     pairs: &[[u32; 2]],
     xi: &mut [f64],
     sums: &mut PairSums,
-) -> OverlapCheck {
+) -> ContactTotals {
     let n = d.radius.len();
     for v in [&mut sums.fx, &mut sums.fy, &mut sums.torque] {
         v.clear();
         v.resize(n, 0.0);
     }
     let (sx, sy, st) = (&mut sums.fx[..n], &mut sums.fy[..n], &mut sums.torque[..n]);
-    let mut exceeded = false;
+    let mut totals = ContactTotals::default();
     for (p, spring) in pairs.iter().zip(xi.iter_mut()) {
         let (i, j) = (p[0] as usize, p[1] as usize);
-        if let Some(f) = pair_force::<L, FRICTION>(law, params, dt, d, i, j, spring, &mut exceeded) {
+        if let Some(f) = pair_force::<L, FRICTION, WORK>(law, params, dt, d, i, j, spring, &mut totals) {
             sx[i] += f.fx;
             sy[i] += f.fy;
             st[i] += f.torque_i;
@@ -155,7 +161,7 @@ pub fn scatter_pair_forces<L: ElasticLaw, const FRICTION: bool>(
             st[j] += f.torque_j;
         }
     }
-    OverlapCheck { exceeded }
+    totals
 }
 
 /// Sum of the pair forces on disc `disc` in increasing pair order (pairs
@@ -181,7 +187,7 @@ pub fn gather_pairs(list: &NeighbourList, out: &[PairForce], disc: usize) -> (f6
 /// updating the disc's wall springs.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn wall_forces<L: ElasticLaw, const FRICTION: bool>(
+pub fn wall_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
@@ -189,7 +195,7 @@ pub fn wall_forces<L: ElasticLaw, const FRICTION: bool>(
     state: [f64; 6],
     springs: &mut [f64; MAX_WALLS],
     sum: &mut (f64, f64, f64),
-    check: &mut OverlapCheck,
+    totals: &mut ContactTotals,
 ) {
     let [x, y, vx, vy, omega, r] = state;
     for (w, spring) in walls.iter().zip(springs.iter_mut()) {
@@ -199,16 +205,19 @@ pub fn wall_forces<L: ElasticLaw, const FRICTION: bool>(
         let overlap = w.overlap(x, y, r);
         if overlap <= 0.0 {
             if FRICTION {
+                if WORK {
+                    totals.work.friction += 0.5 * params.tangential_stiffness * *spring * *spring;
+                }
                 *spring = 0.0;
             }
             continue;
         }
-        check.exceeded |= overlap >= law.overlap_limit(r, r);
+        totals.exceeded |= overlap >= law.overlap_limit(r, r);
         let [nx, ny] = w.normal;
         let a = r - 0.5 * overlap;
         let approach = -(vx * nx + vy * ny);
         let vt = vy * nx - vx * ny - a * omega;
-        let (f, _) = resolve::<L, FRICTION>(law, params, overlap, approach, vt, spring, dt);
+        let (f, _) = resolve::<L, FRICTION, WORK>(law, params, overlap, approach, vt, spring, dt, &mut totals.work);
         sum.0 += f.normal * nx - f.tangential * ny;
         sum.1 += f.normal * ny + f.tangential * nx;
         sum.2 += -a * f.tangential;

@@ -27,6 +27,10 @@ pub struct Coefficients {
     pub rot_drag_before: f64,
     /// 1 / (1 + α_g,r·dt/(2J))
     pub rot_drag_after: f64,
+    /// α_g·dt and α_g,r·dt, for the energy drag dissipates in a step,
+    /// α_g·|V½|²·dt + α_g,r·ω½²·dt.
+    pub drag_dt: f64,
+    pub rot_drag_dt: f64,
 }
 
 impl Coefficients {
@@ -40,6 +44,8 @@ impl Coefficients {
             half_dt_over_inertia: dt / (2.0 * inertia),
             rot_drag_before: 1.0 - cr,
             rot_drag_after: 1.0 / (1.0 + cr),
+            drag_dt: drag * dt,
+            rot_drag_dt: rotational_drag * dt,
         }
     }
 }

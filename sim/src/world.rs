@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
 use crate::forces::{
-    DiscView, OverlapCheck, PairForce, PairSums, gather_pairs, pair_forces, scatter_pair_forces, wall_forces,
+    ContactTotals, DiscView, PairForce, PairSums, gather_pairs, pair_forces, scatter_pair_forces, wall_forces,
 };
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, first_kick, second_kick};
@@ -54,7 +54,9 @@ struct GrainTotals {
     /// max |V|² and max (|ω|·reach)²
     max_speed_squared: f64,
     max_spin_squared: f64,
-    check: OverlapCheck,
+    /// Energy drag dissipated in the step (with WORK).
+    drag_work: f64,
+    check: ContactTotals,
 }
 
 impl GrainTotals {
@@ -71,6 +73,7 @@ impl GrainTotals {
             kinetic_rotation: self.kinetic_rotation + o.kinetic_rotation,
             max_speed_squared: self.max_speed_squared.max(o.max_speed_squared),
             max_spin_squared: self.max_spin_squared.max(o.max_spin_squared),
+            drag_work: self.drag_work + o.drag_work,
             check: self.check.merge(o.check),
         }
     }
@@ -102,6 +105,28 @@ impl StepSummary {
     }
 }
 
+/// Energy dissipated since the world was built (energy), summed step by
+/// step when [`World::set_work_tracking`] is on: with it, kinetic +
+/// gravitational + elastic energy + these terms stays at its initial value
+/// up to the integrator's O(dt²) error.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DissipatedEnergy {
+    /// By the normal viscous term β_n·δ̇.
+    pub normal_damping: f64,
+    /// By the Coulomb cap and the tangential springs of opening contacts.
+    pub friction: f64,
+    /// By the drag of the medium, α and α_r.
+    pub drag: f64,
+    /// Elastic energy of the wall contacts when their walls were removed.
+    pub wall_removal: f64,
+}
+
+impl DissipatedEnergy {
+    pub fn total(&self) -> f64 {
+        self.normal_damping + self.friction + self.drag + self.wall_removal
+    }
+}
+
 /// Grains, walls and the contact model, advanced by [`World::step`].
 #[derive(Clone)]
 pub struct World {
@@ -116,11 +141,14 @@ pub struct World {
     pair_out: Vec<PairForce>,
     /// Serial path: pair forces summed per disc as they are computed.
     pair_sums: PairSums,
-    pair_checks: Vec<OverlapCheck>,
-    disc_checks: Vec<OverlapCheck>,
+    pair_checks: Vec<ContactTotals>,
+    disc_checks: Vec<ContactTotals>,
     grain_totals: Vec<GrainTotals>,
     /// True when discs are derived from grains (some N_l > 1, or forced).
     rod_path: bool,
+    /// Sum the dissipated energy every step.
+    track_work: bool,
+    pub dissipated: DissipatedEnergy,
     /// Simulated time (time) and steps taken.
     pub time: f64,
     pub steps: u64,
@@ -144,7 +172,7 @@ impl World {
             pair_out: Vec::new(),
             pair_sums: PairSums::default(),
             pair_checks: Vec::new(),
-            disc_checks: vec![OverlapCheck::default(); chunk_count(n_discs, DISC_CHUNK)],
+            disc_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
             grains,
@@ -152,6 +180,8 @@ impl World {
             walls,
             settings,
             rod_path: false,
+            track_work: false,
+            dissipated: DissipatedEnergy::default(),
             time: 0.0,
             steps: 0,
             energy_bound: f64::INFINITY,
@@ -192,6 +222,12 @@ impl World {
         self.rod_path
     }
 
+    /// Sums the energy dissipated by damping, friction and drag every step
+    /// (into [`World::dissipated`]); off, the force loop skips that work.
+    pub fn set_work_tracking(&mut self, on: bool) {
+        self.track_work = on;
+    }
+
     pub fn settings(&self) -> &WorldSettings {
         &self.settings
     }
@@ -212,6 +248,8 @@ impl World {
     /// Deactivates the wall called `name`; it exerts no force from the next
     /// force evaluation on.
     pub fn remove_wall(&mut self, name: &str) {
+        let released = self.wall_elastic_energy(Some(name));
+        self.dissipated.wall_removal += released;
         for (k, w) in self.walls.iter_mut().enumerate() {
             if w.name == name {
                 w.active = false;
@@ -262,11 +300,19 @@ impl World {
     }
 
     fn step_with_law<L: ElasticLaw>(&mut self, law: L) -> Result<(), NumericalFailure> {
+        if self.track_work {
+            self.step_with_work::<L, true>(law)
+        } else {
+            self.step_with_work::<L, false>(law)
+        }
+    }
+
+    fn step_with_work<L: ElasticLaw, const WORK: bool>(&mut self, law: L) -> Result<(), NumericalFailure> {
         match (self.friction(), self.drag()) {
-            (true, true) => self.step_impl::<L, true, true>(law),
-            (true, false) => self.step_impl::<L, true, false>(law),
-            (false, true) => self.step_impl::<L, false, true>(law),
-            (false, false) => self.step_impl::<L, false, false>(law),
+            (true, true) => self.step_impl::<L, true, true, WORK>(law),
+            (true, false) => self.step_impl::<L, true, false, WORK>(law),
+            (false, true) => self.step_impl::<L, false, true, WORK>(law),
+            (false, false) => self.step_impl::<L, false, false, WORK>(law),
         }
     }
 
@@ -275,15 +321,15 @@ impl World {
         // dt = 0 in the force pass: springs are evaluated, not advanced.
         self.settings.dt = 0.0;
         match self.settings.law {
-            Law::Wca(l) => self.forces_impl::<_, true, true, false>(l),
-            Law::Linear(l) => self.forces_impl::<_, true, true, false>(l),
-            Law::Hertz(l) => self.forces_impl::<_, true, true, false>(l),
+            Law::Wca(l) => self.forces_impl::<_, true, true, false, false>(l),
+            Law::Linear(l) => self.forces_impl::<_, true, true, false, false>(l),
+            Law::Hertz(l) => self.forces_impl::<_, true, true, false, false>(l),
         };
         self.settings.dt = dt;
         self.last = self.measure_kinetic();
     }
 
-    fn step_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool>(
+    fn step_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const WORK: bool>(
         &mut self,
         law: L,
     ) -> Result<(), NumericalFailure> {
@@ -301,7 +347,13 @@ impl World {
             self.rebuild_list(FRICTION);
         }
         let t2 = Instant::now();
-        let totals = self.forces_impl::<L, FRICTION, DRAG, true>(law);
+        let totals = self.forces_impl::<L, FRICTION, DRAG, true, WORK>(law);
+        if WORK {
+            let d = &mut self.dissipated;
+            d.normal_damping += totals.check.work.normal_damping;
+            d.friction += totals.check.work.friction;
+            d.drag += totals.drag_work;
+        }
         let t3 = Instant::now();
         self.times.integration += t1 - t0;
         self.times.neighbour += t2 - t1;
@@ -322,7 +374,7 @@ impl World {
             .build(x, y, &self.discs.radius, &self.discs.grain, keep_history);
         self.pair_out.resize(self.list.pairs.len(), PairForce::default());
         self.pair_checks
-            .resize(chunk_count(self.list.pairs.len(), PAIR_CHUNK), OverlapCheck::default());
+            .resize(chunk_count(self.list.pairs.len(), PAIR_CHUNK), ContactTotals::default());
     }
 
     /// First kick and drift of every grain (MODEL.md §4).
@@ -410,7 +462,7 @@ impl World {
 
     /// Evaluates all forces at the current state; with KICK also applies
     /// the second kick. Returns kinetic energy and overlap checks.
-    fn forces_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const KICK: bool>(
+    fn forces_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const KICK: bool, const WORK: bool>(
         &mut self,
         law: L,
     ) -> GrainTotals {
@@ -420,7 +472,7 @@ impl World {
         let threads = self.settings.threads;
         let dt = self.settings.dt;
         let params = self.settings.contact;
-        let mut pair_check = OverlapCheck::default();
+        let mut pair_check = ContactTotals::default();
         {
             let view = if self.rod_path {
                 let d = &self.discs;
@@ -445,7 +497,7 @@ impl World {
             };
             let pairs = &self.list.pairs;
             if threads == 1 {
-                pair_check = scatter_pair_forces::<L, FRICTION>(
+                pair_check = scatter_pair_forces::<L, FRICTION, WORK>(
                     &law,
                     &params,
                     dt,
@@ -459,7 +511,7 @@ impl World {
                 for_each_chunk(threads, pairs.len(), PAIR_CHUNK, &mut self.pair_checks, |r| {
                     // SAFETY: chunks are disjoint ranges of the pair list.
                     let (xi, out) = unsafe { (sxi.range(r.clone()), sout.range(r.clone())) };
-                    pair_forces::<L, FRICTION>(&law, &params, dt, &view, &pairs[r], xi, out)
+                    pair_forces::<L, FRICTION, WORK>(&law, &params, dt, &view, &pairs[r], xi, out)
                 });
                 for c in &self.pair_checks {
                     pair_check = pair_check.merge(*c);
@@ -467,17 +519,23 @@ impl World {
             }
         }
         let mut totals = if self.rod_path {
-            self.gather_discs::<L, FRICTION>(law);
-            self.reduce_and_kick::<DRAG, KICK>()
+            self.gather_discs::<L, FRICTION, WORK>(law);
+            self.reduce_and_kick::<DRAG, KICK, WORK>()
         } else {
-            self.gather_and_kick_single::<L, FRICTION, DRAG, KICK>(law)
+            self.gather_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(law)
         };
         totals.check = totals.check.merge(pair_check);
         totals
     }
 
     /// Single-disc grains: gather, walls, gravity and second kick in one pass.
-    fn gather_and_kick_single<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const KICK: bool>(
+    fn gather_and_kick_single<
+        L: ElasticLaw,
+        const FRICTION: bool,
+        const DRAG: bool,
+        const KICK: bool,
+        const WORK: bool,
+    >(
         &mut self,
         law: L,
     ) -> GrainTotals {
@@ -528,7 +586,7 @@ impl World {
                 };
                 if has_walls {
                     let state = [x[i], y[i], vx[k], vy[k], w[k], radius[i]];
-                    wall_forces::<L, FRICTION>(
+                    wall_forces::<L, FRICTION, WORK>(
                         &law,
                         &params,
                         dt,
@@ -544,7 +602,7 @@ impl World {
                 tq[k] = sum.2;
                 if KICK {
                     let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                    finish_grain::<DRAG>(
+                    finish_grain::<DRAG, WORK>(
                         &coeffs[i],
                         (fx[k], fy[k], tq[k]),
                         v,
@@ -561,7 +619,7 @@ impl World {
     }
 
     /// Rod path: per-disc gather and walls into the disc force arrays.
-    fn gather_discs<L: ElasticLaw, const FRICTION: bool>(&mut self, law: L) {
+    fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, law: L) {
         let threads = self.settings.threads;
         let dt = self.settings.dt;
         let params = self.settings.contact;
@@ -589,7 +647,7 @@ impl World {
                     swall.range(r.clone()),
                 )
             };
-            let mut check = OverlapCheck::default();
+            let mut check = ContactTotals::default();
             for (k, i) in r.enumerate() {
                 let mut sum = if serial {
                     (sums.fx[i], sums.fy[i], sums.torque[i])
@@ -598,7 +656,16 @@ impl World {
                 };
                 if has_walls {
                     let state = [x[i], y[i], vx[i], vy[i], w[i], radius[i]];
-                    wall_forces::<L, FRICTION>(&law, &params, dt, walls, state, &mut wall_xi[k], &mut sum, &mut check);
+                    wall_forces::<L, FRICTION, WORK>(
+                        &law,
+                        &params,
+                        dt,
+                        walls,
+                        state,
+                        &mut wall_xi[k],
+                        &mut sum,
+                        &mut check,
+                    );
                 }
                 fx[k] = sum.0;
                 fy[k] = sum.1;
@@ -609,7 +676,7 @@ impl World {
     }
 
     /// Rod path: F = Σ F_k + M·g, T = Σ (τ_k + b_k·u × F_k), then the second kick.
-    fn reduce_and_kick<const DRAG: bool, const KICK: bool>(&mut self) -> GrainTotals {
+    fn reduce_and_kick<const DRAG: bool, const KICK: bool, const WORK: bool>(&mut self) -> GrainTotals {
         let threads = self.settings.threads;
         let [gx, gy] = self.settings.gravity;
         let d = &self.discs;
@@ -655,7 +722,7 @@ impl World {
                 tq[k] = st;
                 if KICK {
                     let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                    finish_grain::<DRAG>(
+                    finish_grain::<DRAG, WORK>(
                         &coeffs[gi],
                         (fx[k], fy[k], tq[k]),
                         v,
@@ -816,7 +883,23 @@ impl World {
                 e += law.energy(overlap) + 0.5 * kt * xi * xi;
             }
         }
-        for (k, w) in self.walls.iter().enumerate().filter(|(_, w)| w.active) {
+        e + self.wall_elastic_energy(None)
+    }
+
+    /// Elastic energy of the contacts with the active walls (only the one
+    /// called `name` when given).
+    fn wall_elastic_energy(&self, name: Option<&str>) -> f64 {
+        let law = self.settings.law;
+        let kt = self.settings.contact.tangential_stiffness;
+        let (x, y) = self.disc_positions();
+        let r = &self.discs.radius;
+        let mut e = 0.0;
+        for (k, w) in self
+            .walls
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| w.active && name.is_none_or(|n| w.name == n))
+        {
             for i in 0..r.len() {
                 let overlap = w.overlap(x[i], y[i], r[i]);
                 if overlap > 0.0 {
@@ -872,13 +955,16 @@ impl World {
 /// Second kick of one grain under its force and torque (fx, fy, τ), then
 /// its kinetic energy and speeds into `t`; `body` is (M, J, reach).
 #[inline(always)]
-fn finish_grain<const DRAG: bool>(
+fn finish_grain<const DRAG: bool, const WORK: bool>(
     c: &Coefficients,
     (fx, fy, torque): (f64, f64, f64),
     (vx, vy, w): (&mut f64, &mut f64, &mut f64),
     (mass, inertia, reach): (f64, f64, f64),
     t: &mut GrainTotals,
 ) {
+    if DRAG && WORK {
+        t.drag_work += c.drag_dt * (*vx * *vx + *vy * *vy) + c.rot_drag_dt * *w * *w;
+    }
     *vx = second_kick::<DRAG>(*vx, fx, c.half_dt_over_mass, c.drag_after);
     *vy = second_kick::<DRAG>(*vy, fy, c.half_dt_over_mass, c.drag_after);
     *w = second_kick::<DRAG>(*w, torque, c.half_dt_over_inertia, c.rot_drag_after);
