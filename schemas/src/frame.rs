@@ -1,0 +1,234 @@
+//! What a recorded file holds, as plain data: the header written once
+//! (static grain data and provenance) and the frames written as the run goes.
+//! The writer takes these types and the reader returns them, so a round trip
+//! compares with `==`.
+
+/// Grains and discs, fixed for the whole run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StaticData {
+    /// N_l, discs per grain.
+    pub discs_per_grain: u32,
+    /// Per disc: radius (L), mass (M), grain index, offset b_k of the disc
+    /// centre from its grain's centre along the grain axis (L).
+    pub radius: Vec<f64>,
+    pub disc_mass: Vec<f64>,
+    pub grain: Vec<u32>,
+    pub body_offset: Vec<f64>,
+    /// Per grain: mass (M), moment of inertia about its centre (M L²).
+    pub grain_mass: Vec<f64>,
+    pub grain_inertia: Vec<f64>,
+    /// The walls: name, outward normal of the half plane the grains live
+    /// in, and the wall's offset (a point p on the wall satisfies n·p = offset).
+    pub walls: Vec<WallInfo>,
+}
+
+impl StaticData {
+    pub fn discs(&self) -> usize {
+        self.radius.len()
+    }
+    pub fn grains(&self) -> usize {
+        self.grain_mass.len()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallInfo {
+    pub name: String,
+    pub normal: [f64; 2],
+    pub offset: f64,
+}
+
+/// Where a run came from and what it is.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Provenance {
+    /// The full scene, every setting, as TOML.
+    pub scene_toml: String,
+    pub scene_name: String,
+    pub seed: u64,
+    pub program: String,
+    pub program_version: String,
+    /// RFC 3339, UTC.
+    pub created: String,
+    /// The contact law's name (wca, linear, hertz).
+    pub law: String,
+    /// R0 (L).
+    pub half_width: f64,
+    /// dt (T).
+    pub dt: f64,
+    /// A run restarted from a recorded preparation: that file and frame.
+    pub prepared_from: Option<String>,
+}
+
+/// The two phases; the recorded time has its origin at wall removal, so
+/// preparation frames have t ≤ 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Preparation = 0,
+    Collapse = 1,
+}
+
+impl Phase {
+    pub fn from_code(code: u8) -> Option<Phase> {
+        match code {
+            0 => Some(Phase::Preparation),
+            1 => Some(Phase::Collapse),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Preparation => "preparation",
+            Phase::Collapse => "collapse",
+        }
+    }
+}
+
+/// Scalar observables of one frame (energies in M L² T⁻²).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Observables {
+    pub kinetic_translation: f64,
+    pub kinetic_rotation: f64,
+    /// −Σ M·(g·X).
+    pub potential_gravity: f64,
+    /// Σ u(δ) + ½·κ_t·ξ² over pair and wall contacts.
+    pub potential_elastic: f64,
+    /// Work dissipated since the start of the run.
+    pub dissipated_damping: f64,
+    pub dissipated_friction: f64,
+    pub dissipated_drag: f64,
+    /// Elastic energy of the wall contacts when the walls were removed.
+    pub dissipated_wall_removal: f64,
+    /// Pair plus wall contacts with δ > 0.
+    pub contacts: u64,
+}
+
+impl Observables {
+    /// Kinetic + potential + dissipated: constant up to the integrator's error.
+    pub fn budget(&self) -> f64 {
+        self.kinetic_translation
+            + self.kinetic_rotation
+            + self.potential_gravity
+            + self.potential_elastic
+            + self.dissipated_damping
+            + self.dissipated_friction
+            + self.dissipated_drag
+            + self.dissipated_wall_removal
+    }
+}
+
+/// Disc–disc contacts of a frame, one entry per contact (δ > 0).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Contacts {
+    /// Disc indices (i, j), i < j; forces act on i, the opposite on j.
+    pub pair: Vec<[u32; 2]>,
+    /// F_n along n = (x_i − x_j)/|x_i − x_j| and F_t along n rotated by +90° (M L T⁻²).
+    pub normal_force: Vec<f64>,
+    pub tangential_force: Vec<f64>,
+    /// δ (L).
+    pub overlap: Vec<f64>,
+    /// ξ, the tangential spring (L): restart state.
+    pub tangential_spring: Vec<f64>,
+    /// 1 when the spring sits at the Coulomb cap.
+    pub sliding: Vec<u8>,
+}
+
+impl Contacts {
+    pub fn len(&self) -> usize {
+        self.pair.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pair.is_empty()
+    }
+}
+
+/// Disc–wall contacts of a frame.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct WallContacts {
+    pub disc: Vec<u32>,
+    /// Index into [`StaticData::walls`].
+    pub wall: Vec<u8>,
+    /// F_n along the wall normal, F_t along the normal rotated by +90°.
+    pub normal_force: Vec<f64>,
+    pub tangential_force: Vec<f64>,
+    pub overlap: Vec<f64>,
+    pub tangential_spring: Vec<f64>,
+    pub sliding: Vec<u8>,
+}
+
+impl WallContacts {
+    pub fn len(&self) -> usize {
+        self.disc.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.disc.is_empty()
+    }
+}
+
+/// One recorded instant. Vectors of 2-vectors are interleaved (x0, y0, x1, …).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Frame {
+    pub step: u64,
+    /// Time since wall removal (T); negative during preparation.
+    pub time: f64,
+    pub phase: u8,
+    /// Per disc (2N values): position (L), velocity (L T⁻¹).
+    pub disc_position: Vec<f64>,
+    pub disc_velocity: Vec<f64>,
+    /// Per grain: centre (2G, L), velocity (2G, L T⁻¹), orientation θ of
+    /// the axis (G, rad), angular velocity ω (G, T⁻¹), force (2G, M L T⁻²)
+    /// and torque (G, M L² T⁻²) of the last force evaluation.
+    pub grain_position: Vec<f64>,
+    pub grain_velocity: Vec<f64>,
+    pub grain_orientation: Vec<f64>,
+    pub grain_angular_velocity: Vec<f64>,
+    pub grain_force: Vec<f64>,
+    pub grain_torque: Vec<f64>,
+    /// Which walls exert force (one flag per wall of [`StaticData::walls`]).
+    pub walls_active: Vec<u8>,
+    pub observables: Observables,
+    /// Present when the scene records contacts in this phase.
+    pub contacts: Option<Contacts>,
+    pub wall_contacts: Option<WallContacts>,
+}
+
+/// How a run ended, as written to `/run@status`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    Running,
+    Completed,
+    Failed(String),
+    Interrupted,
+}
+
+impl Status {
+    pub fn text(&self) -> String {
+        match self {
+            Status::Running => "running".into(),
+            Status::Completed => "completed".into(),
+            Status::Failed(why) => format!("failed: {why}"),
+            Status::Interrupted => "interrupted".into(),
+        }
+    }
+    pub fn parse(text: &str) -> Status {
+        match text {
+            "running" => Status::Running,
+            "completed" => Status::Completed,
+            "interrupted" => Status::Interrupted,
+            other => Status::Failed(other.strip_prefix("failed: ").unwrap_or(other).to_string()),
+        }
+    }
+}
+
+/// What the run measured, written when it ends (or when the walls go).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct RunSummary {
+    /// H0 (L) and a = H0/R0, known once the preparation ends.
+    pub initial_height: Option<f64>,
+    pub aspect_ratio: Option<f64>,
+    pub preparation_stop: Option<String>,
+    pub collapse_stop: Option<String>,
+    /// R∞ and H∞ of the final state (L).
+    pub runout: Option<f64>,
+    pub final_height: Option<f64>,
+    pub wall_seconds: Option<f64>,
+}

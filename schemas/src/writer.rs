@@ -1,0 +1,719 @@
+//! The writer: creates a recording, appends frames, writes checkpoints and
+//! closes the file with its status. Every call happens on the thread that
+//! owns the [`Writer`] (HDF5 serialises on a global lock; `sim` gives the
+//! writer a thread of its own).
+
+use std::path::{Path, PathBuf};
+
+use hdf5::types::VarLenUnicode;
+use hdf5::{Dataset, File, Group, H5Type, Location};
+use ndarray::{ArrayView1, ArrayView2, ArrayView3, s};
+
+use crate::frame::{Contacts, Frame, Provenance, RunSummary, StaticData, Status, WallContacts};
+use crate::layout::{self, unit};
+use crate::xdmf::{FrameIndex, SidecarInfo};
+
+/// How the file is written (no effect on its content).
+#[derive(Clone, Debug)]
+pub struct WriteOptions {
+    /// gzip (deflate) level with the shuffle filter, 0 for none.
+    pub compression: u8,
+    /// Chunk cache per dataset (bytes).
+    pub chunk_cache_bytes: usize,
+    /// Write the XDMF sidecars beside the file at every flush.
+    pub sidecars: bool,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions {
+            compression: 1,
+            chunk_cache_bytes: 4 << 20,
+            sidecars: true,
+        }
+    }
+}
+
+/// Any failure of the writer names the file.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {message}")]
+pub struct WriteError {
+    pub path: String,
+    pub message: String,
+}
+
+type Result<T> = std::result::Result<T, hdf5::Error>;
+
+/// A time series: a dataset of shape (frames, tail…) grown one frame at a time.
+struct Series {
+    ds: Dataset,
+    tail: Vec<usize>,
+}
+
+impl Series {
+    fn create<T: H5Type>(
+        group: &Group,
+        name: &str,
+        tail: &[usize],
+        unit: Option<&str>,
+        opts: &WriteOptions,
+    ) -> Result<Series> {
+        let element = group.create_group(name)?;
+        let ds = create_growing::<T>(&element, "value", tail, opts)?;
+        if let Some(u) = unit {
+            set_str(&ds, "unit", u)?;
+        }
+        Ok(Series {
+            ds,
+            tail: tail.to_vec(),
+        })
+    }
+
+    fn write<T: H5Type>(&self, frame: usize, data: &[T]) -> Result<()> {
+        let mut shape = vec![frame + 1];
+        shape.extend(&self.tail);
+        self.ds.resize(shape)?;
+        write_row(&self.ds, frame, &self.tail, data)
+    }
+}
+
+/// A resizable dataset of shape (0.., tail…), frame-major chunks of about
+/// 64 KiB or one frame, whichever is larger.
+fn create_growing<T: H5Type>(group: &Group, name: &str, tail: &[usize], opts: &WriteOptions) -> Result<Dataset> {
+    let row: usize = tail.iter().product::<usize>().max(1);
+    let rows_per_chunk = ((64 << 10) / (row * std::mem::size_of::<T>())).max(1);
+    let mut chunk = vec![rows_per_chunk];
+    chunk.extend(tail.iter().map(|&t| t.max(1)));
+    let mut shape: Vec<hdf5::Extent> = vec![(0..).into()];
+    shape.extend(tail.iter().map(|&t| hdf5::Extent::from(t)));
+    let mut b = group.new_dataset::<T>();
+    b = b.chunk(chunk);
+    if opts.compression > 0 {
+        b = b.shuffle().deflate(opts.compression);
+    }
+    b.shape(shape).create(name)
+}
+
+fn write_row<T: H5Type>(ds: &Dataset, row: usize, tail: &[usize], data: &[T]) -> Result<()> {
+    match tail {
+        [] => ds.write_slice(ArrayView1::from(data), s![row..row + 1]),
+        [a] => ds.write_slice(ArrayView2::from_shape((1, *a), data)?, s![row..row + 1, ..]),
+        [a, b] => ds.write_slice(ArrayView3::from_shape((1, *a, *b), data)?, s![row..row + 1, .., ..]),
+        _ => unreachable!("rows have at most two trailing dimensions"),
+    }
+}
+
+/// Appends `data` (rows of `width` values) to a ragged dataset at row `at`.
+fn append_rows<T: H5Type>(ds: &Dataset, at: usize, width: usize, data: &[T]) -> Result<()> {
+    let rows = data.len() / width.max(1);
+    if width == 1 {
+        ds.resize([at + rows])?;
+        if rows > 0 {
+            ds.write_slice(ArrayView1::from(data), s![at..at + rows])?;
+        }
+    } else {
+        ds.resize([at + rows, width])?;
+        if rows > 0 {
+            ds.write_slice(ArrayView2::from_shape((rows, width), data)?, s![at..at + rows, ..])?;
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn set_str(loc: &Location, name: &str, value: &str) -> Result<()> {
+    let v: VarLenUnicode = value.parse().map_err(|e| hdf5::Error::from(format!("{e:?}")))?;
+    if loc.attr_names()?.iter().any(|n| n == name) {
+        loc.delete_attr(name)?;
+    }
+    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&v)
+}
+
+pub(crate) fn set_scalar<T: H5Type>(loc: &Location, name: &str, value: T) -> Result<()> {
+    if loc.attr_names()?.iter().any(|n| n == name) {
+        loc.delete_attr(name)?;
+    }
+    loc.new_attr::<T>().shape(()).create(name)?.write_scalar(&value)
+}
+
+fn set_array<T: H5Type>(loc: &Location, name: &str, value: &[T]) -> Result<()> {
+    loc.new_attr::<T>()
+        .shape(value.len())
+        .create(name)?
+        .write(ArrayView1::from(value))
+}
+
+fn static_1d<T: H5Type>(group: &Group, name: &str, data: &[T], unit: Option<&str>) -> Result<Dataset> {
+    let ds = group
+        .new_dataset_builder()
+        .with_data(ArrayView1::from(data))
+        .create(name)?;
+    if let Some(u) = unit {
+        set_str(&ds, "unit", u)?;
+    }
+    Ok(ds)
+}
+
+/// The ragged layout of one kind of contact.
+struct Ragged {
+    group: Group,
+    /// Index datasets: `pair` (width 2) or `disc` and `wall`.
+    first: Series,
+    count: Series,
+    recorded: Series,
+    rows: usize,
+}
+
+impl Ragged {
+    fn create(parent: &File, name: &str, opts: &WriteOptions, wall: bool) -> Result<Ragged> {
+        let group = parent.create_group(name)?;
+        if wall {
+            create_growing::<u32>(&group, "disc", &[], opts)?;
+            create_growing::<u8>(&group, "wall", &[], opts)?;
+        } else {
+            create_growing::<u32>(&group, "pair", &[2], opts)?;
+        }
+        for (field, u) in layout::CONTACT_FIELDS {
+            let ds = create_growing::<f64>(&group, field, &[], opts)?;
+            set_str(&ds, "unit", u)?;
+        }
+        create_growing::<u8>(&group, "sliding", &[], opts)?;
+        let first = Series::create::<u64>(&group, "first", &[], None, opts)?;
+        let count = Series::create::<u64>(&group, "count", &[], None, opts)?;
+        let recorded = Series::create::<u8>(&group, "recorded", &[], None, opts)?;
+        for s in ["first", "count", "recorded"] {
+            let g = group.group(s)?;
+            g.link_hard(&format!("/{}", layout::STEP), "step")?;
+            g.link_hard(&format!("/{}", layout::TIME), "time")?;
+        }
+        Ok(Ragged {
+            group,
+            first,
+            count,
+            recorded,
+            rows: 0,
+        })
+    }
+
+    /// Appends the contacts of `frame` (`None`: not recorded in it).
+    fn write(&mut self, frame: usize, fields: Option<ContactRows>) -> Result<Option<(u64, u64)>> {
+        let first = self.rows as u64;
+        let count = match &fields {
+            Some(rows) => {
+                let n = rows.sliding.len();
+                for (name, data, width) in &rows.indices {
+                    match data {
+                        IndexData::U32(d) => append_rows(&self.group.dataset(name)?, self.rows, *width, d)?,
+                        IndexData::U8(d) => append_rows(&self.group.dataset(name)?, self.rows, *width, d)?,
+                    }
+                }
+                for ((field, _), data) in layout::CONTACT_FIELDS.iter().zip(rows.values) {
+                    append_rows(&self.group.dataset(field)?, self.rows, 1, data)?;
+                }
+                append_rows(&self.group.dataset("sliding")?, self.rows, 1, rows.sliding)?;
+                self.rows += n;
+                n as u64
+            }
+            None => 0,
+        };
+        self.first.write(frame, &[first])?;
+        self.count.write(frame, &[count])?;
+        self.recorded.write(frame, &[u8::from(fields.is_some())])?;
+        Ok(fields.map(|_| (first, count)))
+    }
+}
+
+enum IndexData<'a> {
+    U32(&'a [u32]),
+    U8(&'a [u8]),
+}
+
+struct ContactRows<'a> {
+    indices: Vec<(&'static str, IndexData<'a>, usize)>,
+    values: [&'a [f64]; 4],
+    sliding: &'a [u8],
+}
+
+fn pair_rows(c: &Contacts) -> ContactRows<'_> {
+    ContactRows {
+        indices: vec![("pair", IndexData::U32(c.pair.as_flattened()), 2)],
+        values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
+        sliding: &c.sliding,
+    }
+}
+
+fn wall_rows(c: &WallContacts) -> ContactRows<'_> {
+    ContactRows {
+        indices: vec![
+            ("disc", IndexData::U32(&c.disc), 1),
+            ("wall", IndexData::U8(&c.wall), 1),
+        ],
+        values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
+        sliding: &c.sliding,
+    }
+}
+
+/// An open recording.
+pub struct Writer {
+    path: PathBuf,
+    file: File,
+    opts: WriteOptions,
+    n_discs: usize,
+    n_grains: usize,
+    discs_per_grain: usize,
+    n_walls: usize,
+    frames: usize,
+    step: Dataset,
+    time: Dataset,
+    disc_position: Series,
+    disc_velocity: Series,
+    /// In the order of [`layout::GRAIN_SERIES`]; position and velocity are
+    /// `None` when they are hard links to the discs' (N_l = 1).
+    grain_series: Vec<Option<Series>>,
+    phase: Series,
+    walls_active: Series,
+    energies: Vec<Series>,
+    contact_count: Series,
+    contacts: Ragged,
+    wall_contacts: Ragged,
+    /// Frames written, for the sidecars.
+    index: Vec<FrameIndex>,
+}
+
+impl Writer {
+    /// Creates the file (replacing one of that name) with its static data
+    /// and provenance; its status is "running" until [`Writer::finish`].
+    pub fn create(
+        path: &Path,
+        statics: &StaticData,
+        provenance: &Provenance,
+        opts: WriteOptions,
+    ) -> std::result::Result<Writer, WriteError> {
+        Writer::create_inner(path, statics, provenance, opts).map_err(|e| WriteError {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    fn create_inner(path: &Path, st: &StaticData, prov: &Provenance, opts: WriteOptions) -> Result<Writer> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| hdf5::Error::from(e.to_string()))?;
+        }
+        let cache = opts.chunk_cache_bytes;
+        let file = File::with_options()
+            .with_fapl(|p| {
+                p.libver_bounds(hdf5::file::LibraryVersion::Earliest, hdf5::file::LibraryVersion::V110)
+                    .chunk_cache(1009, cache, 1.0)
+            })
+            .create(path)?;
+        let (n, g, nl, nw) = (st.discs(), st.grains(), st.discs_per_grain as usize, st.walls.len());
+
+        // H5MD root.
+        let h5md = file.create_group("h5md")?;
+        set_array(&h5md, "version", &layout::H5MD_VERSION)?;
+        let author = h5md.create_group("author")?;
+        set_str(&author, "name", "sim user")?;
+        let creator = h5md.create_group("creator")?;
+        set_str(&creator, "name", &prov.program)?;
+        set_str(&creator, "version", &prov.program_version)?;
+        let module = h5md.create_group("modules")?.create_group(layout::MODULE)?;
+        set_array(&module, "version", &layout::MODULE_VERSION)?;
+        set_scalar(&module, "schema_version", layout::SCHEMA_VERSION)?;
+        set_scalar(&file, "schema_version", layout::SCHEMA_VERSION)?;
+
+        // Particles: discs and grains.
+        let discs = file.create_group(layout::DISCS)?;
+        let grains = file.create_group(layout::GRAINS)?;
+        for group in [&discs, &grains] {
+            let b = group.create_group("box")?;
+            set_scalar(&b, "dimension", 2i32)?;
+            let none: VarLenUnicode = "none".parse().expect("plain text");
+            b.new_attr::<VarLenUnicode>()
+                .shape(2)
+                .create("boundary")?
+                .write(ArrayView1::from(&[none.clone(), none][..]))?;
+        }
+        let disc_position = Series::create::<f64>(&discs, "position", &[n, 2], Some(unit::LENGTH), &opts)?;
+        let pos = discs.group("position")?;
+        let step = create_growing::<u64>(&pos, "step", &[], &opts)?;
+        let time = create_growing::<f64>(&pos, "time", &[], &opts)?;
+        set_str(&time, "unit", unit::TIME)?;
+        set_str(&time, "origin", "preparation start")?;
+        let link_clock = |element: &Group| -> Result<()> {
+            element.link_hard(&format!("/{}", layout::STEP), "step")?;
+            element.link_hard(&format!("/{}", layout::TIME), "time")
+        };
+        let disc_velocity = Series::create::<f64>(&discs, "velocity", &[n, 2], Some(unit::VELOCITY), &opts)?;
+        link_clock(&discs.group("velocity")?)?;
+        let id: Vec<u32> = (0..n as u32).collect();
+        static_1d(&discs, "id", &id, None)?;
+        static_1d(&discs, "radius", &st.radius, Some(unit::LENGTH))?;
+        static_1d(&discs, "mass", &st.disc_mass, Some(unit::MASS))?;
+        static_1d(&discs, "grain", &st.grain, None)?;
+        static_1d(&discs, "body_offset", &st.body_offset, Some(unit::LENGTH))?;
+        static_1d(&grains, "mass", &st.grain_mass, Some(unit::MASS))?;
+        static_1d(&grains, "inertia", &st.grain_inertia, Some(unit::INERTIA))?;
+        let polyline: Vec<u32> = (0..(g * nl) as u32).collect();
+        grains
+            .new_dataset_builder()
+            .with_data(ArrayView2::from_shape((g, nl), &polyline[..])?)
+            .create("rod_polyline")?;
+        let mut grain_series = Vec::new();
+        for (name, comps, u) in layout::GRAIN_SERIES {
+            if nl == 1 && (name == "position" || name == "velocity") {
+                // One disc per grain: the grain is its disc, stored once.
+                grains.link_hard(&format!("/{}/{name}", layout::DISCS), name)?;
+                grain_series.push(None);
+                continue;
+            }
+            let tail: Vec<usize> = if comps == 1 { vec![g] } else { vec![g, comps] };
+            let s = Series::create::<f64>(&grains, name, &tail, Some(u), &opts)?;
+            link_clock(&grains.group(name)?)?;
+            grain_series.push(Some(s));
+        }
+
+        // Observables.
+        let obs = file.create_group(layout::OBSERVABLES)?;
+        let phase = Series::create::<u8>(&obs, "phase", &[], None, &opts)?;
+        link_clock(&obs.group("phase")?)?;
+        set_str(&phase.ds, "values", "0 = preparation, 1 = collapse")?;
+        let walls_active = Series::create::<u8>(&obs, "walls_active", &[nw], None, &opts)?;
+        link_clock(&obs.group("walls_active")?)?;
+        let mut energies = Vec::new();
+        for (name, u) in layout::ENERGY_OBSERVABLES {
+            energies.push(Series::create::<f64>(&obs, name, &[], Some(u), &opts)?);
+            link_clock(&obs.group(name)?)?;
+        }
+        let contact_count = Series::create::<u64>(&obs, "contact_count", &[], None, &opts)?;
+        link_clock(&obs.group("contact_count")?)?;
+
+        // Contacts (extension).
+        let contacts = Ragged::create(&file, layout::CONTACTS, &opts, false)?;
+        let wall_contacts = Ragged::create(&file, layout::WALL_CONTACTS, &opts, true)?;
+
+        // Parameters and provenance.
+        let params = file.create_group(layout::PARAMETERS)?;
+        let scene: VarLenUnicode = prov
+            .scene_toml
+            .parse()
+            .map_err(|e| hdf5::Error::from(format!("{e:?}")))?;
+        params
+            .new_dataset::<VarLenUnicode>()
+            .shape(())
+            .create("scene")?
+            .write_scalar(&scene)?;
+        set_str(&params, "scene_name", &prov.scene_name)?;
+        set_scalar(&params, "seed", prov.seed)?;
+        set_str(&params, "law", &prov.law)?;
+        set_scalar(&params, "half_width", prov.half_width)?;
+        set_scalar(&params, "dt", prov.dt)?;
+        set_scalar(&params, "grains", g as u64)?;
+        set_scalar(&params, "discs", n as u64)?;
+        set_scalar(&params, "discs_per_grain", nl as u64)?;
+        let walls = params.create_group("walls")?;
+        let names: Vec<VarLenUnicode> = st
+            .walls
+            .iter()
+            .map(|w| w.name.parse().expect("wall names are plain text"))
+            .collect();
+        walls
+            .new_dataset_builder()
+            .with_data(ArrayView1::from(&names[..]))
+            .create("name")?;
+        let normals: Vec<f64> = st.walls.iter().flat_map(|w| w.normal).collect();
+        walls
+            .new_dataset_builder()
+            .with_data(ArrayView2::from_shape((nw, 2), &normals[..])?)
+            .create("normal")?;
+        let offsets: Vec<f64> = st.walls.iter().map(|w| w.offset).collect();
+        static_1d(&walls, "offset", &offsets, Some(unit::LENGTH))?;
+
+        let run = file.create_group(layout::RUN)?;
+        set_str(&run, "status", &Status::Running.text())?;
+        set_str(&run, "program", &prov.program)?;
+        set_str(&run, "program_version", &prov.program_version)?;
+        set_str(&run, "created", &prov.created)?;
+        set_str(&run, "prepared_from", prov.prepared_from.as_deref().unwrap_or(""))?;
+        set_scalar(&run, "frames", 0u64)?;
+        file.create_group(layout::CHECKPOINTS)?;
+        file.flush()?;
+
+        Ok(Writer {
+            path: path.to_path_buf(),
+            file,
+            opts,
+            n_discs: n,
+            n_grains: g,
+            discs_per_grain: nl,
+            n_walls: nw,
+            frames: 0,
+            step,
+            time,
+            disc_position,
+            disc_velocity,
+            grain_series,
+            phase,
+            walls_active,
+            energies,
+            contact_count,
+            contacts,
+            wall_contacts,
+            index: Vec::new(),
+        })
+    }
+
+    fn error(&self, e: hdf5::Error) -> WriteError {
+        WriteError {
+            path: self.path.display().to_string(),
+            message: e.to_string(),
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Appends one frame.
+    pub fn append(&mut self, frame: &Frame) -> std::result::Result<(), WriteError> {
+        self.append_inner(frame).map_err(|e| self.error(e))
+    }
+
+    fn check_shapes(&self, f: &Frame) -> Result<()> {
+        let (n, g) = (self.n_discs, self.n_grains);
+        let expect = [
+            ("disc_position", f.disc_position.len(), 2 * n),
+            ("disc_velocity", f.disc_velocity.len(), 2 * n),
+            ("grain_position", f.grain_position.len(), 2 * g),
+            ("grain_velocity", f.grain_velocity.len(), 2 * g),
+            ("grain_orientation", f.grain_orientation.len(), g),
+            ("grain_angular_velocity", f.grain_angular_velocity.len(), g),
+            ("grain_force", f.grain_force.len(), 2 * g),
+            ("grain_torque", f.grain_torque.len(), g),
+            ("walls_active", f.walls_active.len(), self.n_walls),
+        ];
+        for (name, got, want) in expect {
+            if got != want {
+                return Err(format!("frame field {name} has {got} values, the file holds {want}").into());
+            }
+        }
+        Ok(())
+    }
+
+    fn append_inner(&mut self, f: &Frame) -> Result<()> {
+        self.check_shapes(f)?;
+        let k = self.frames;
+        self.step.resize([k + 1])?;
+        self.step.write_slice(ArrayView1::from(&[f.step][..]), s![k..k + 1])?;
+        self.time.resize([k + 1])?;
+        self.time.write_slice(ArrayView1::from(&[f.time][..]), s![k..k + 1])?;
+        self.disc_position.write(k, &f.disc_position)?;
+        self.disc_velocity.write(k, &f.disc_velocity)?;
+        let grain_data: [&[f64]; 6] = [
+            &f.grain_position,
+            &f.grain_velocity,
+            &f.grain_orientation,
+            &f.grain_angular_velocity,
+            &f.grain_force,
+            &f.grain_torque,
+        ];
+        for (series, data) in self.grain_series.iter().zip(grain_data) {
+            if let Some(s) = series {
+                s.write(k, data)?;
+            }
+        }
+        self.phase.write(k, &[f.phase])?;
+        self.walls_active.write(k, &f.walls_active)?;
+        let o = &f.observables;
+        let values = [
+            o.kinetic_translation,
+            o.kinetic_rotation,
+            o.potential_gravity,
+            o.potential_elastic,
+            o.dissipated_damping,
+            o.dissipated_friction,
+            o.dissipated_drag,
+            o.dissipated_wall_removal,
+        ];
+        for (s, v) in self.energies.iter().zip(values) {
+            s.write(k, &[v])?;
+        }
+        self.contact_count.write(k, &[o.contacts])?;
+        let contacts = self.contacts.write(k, f.contacts.as_ref().map(pair_rows))?;
+        self.wall_contacts.write(k, f.wall_contacts.as_ref().map(wall_rows))?;
+        self.frames += 1;
+        self.index.push(FrameIndex { time: f.time, contacts });
+        Ok(())
+    }
+
+    /// Moves the time origin of the frames written so far to wall removal:
+    /// t ← t − `preparation_duration`; later frames come with that origin.
+    pub fn set_origin_at_wall_removal(&mut self, preparation_duration: f64) -> std::result::Result<(), WriteError> {
+        (|| -> Result<()> {
+            for fi in &mut self.index {
+                fi.time -= preparation_duration;
+            }
+            let times: Vec<f64> = self.index.iter().map(|f| f.time).collect();
+            if !times.is_empty() {
+                self.time
+                    .write_slice(ArrayView1::from(&times[..]), s![0..times.len()])?;
+            }
+            set_str(&self.time, "origin", "wall removal")
+        })()
+        .map_err(|e| self.error(e))
+    }
+
+    /// Writes a restartable state under `checkpoints/<name>` (contacts and
+    /// wall contacts must be present: they hold the tangential springs).
+    pub fn write_checkpoint(&mut self, name: &str, f: &Frame) -> std::result::Result<(), WriteError> {
+        self.checkpoint_inner(name, f).map_err(|e| self.error(e))
+    }
+
+    fn checkpoint_inner(&mut self, name: &str, f: &Frame) -> Result<()> {
+        self.check_shapes(f)?;
+        let (Some(c), Some(w)) = (&f.contacts, &f.wall_contacts) else {
+            return Err("a checkpoint needs the frame's contacts and wall contacts".into());
+        };
+        let parent = self.file.group(layout::CHECKPOINTS)?;
+        if parent.member_names()?.iter().any(|m| m == name) {
+            parent.unlink(name)?;
+        }
+        let g = parent.create_group(name)?;
+        set_scalar(&g, "step", f.step)?;
+        set_scalar(&g, "time", f.time)?;
+        set_scalar(&g, "phase", f.phase)?;
+        let (n, gr) = (self.n_discs, self.n_grains);
+        let pairs2 = |name: &str, data: &[f64], rows: usize| -> Result<()> {
+            g.new_dataset_builder()
+                .with_data(ArrayView2::from_shape((rows, 2), data)?)
+                .create(name)?;
+            Ok(())
+        };
+        pairs2("disc_position", &f.disc_position, n)?;
+        pairs2("disc_velocity", &f.disc_velocity, n)?;
+        pairs2("grain_position", &f.grain_position, gr)?;
+        pairs2("grain_velocity", &f.grain_velocity, gr)?;
+        pairs2("grain_force", &f.grain_force, gr)?;
+        static_1d(&g, "grain_orientation", &f.grain_orientation, Some(unit::ANGLE))?;
+        static_1d(
+            &g,
+            "grain_angular_velocity",
+            &f.grain_angular_velocity,
+            Some(unit::ANGULAR_VELOCITY),
+        )?;
+        static_1d(&g, "grain_torque", &f.grain_torque, Some(unit::TORQUE))?;
+        static_1d(&g, "walls_active", &f.walls_active, None)?;
+        let o = &f.observables;
+        let energies = [
+            o.kinetic_translation,
+            o.kinetic_rotation,
+            o.potential_gravity,
+            o.potential_elastic,
+            o.dissipated_damping,
+            o.dissipated_friction,
+            o.dissipated_drag,
+            o.dissipated_wall_removal,
+        ];
+        for ((name, _), v) in layout::ENERGY_OBSERVABLES.iter().zip(energies) {
+            set_scalar(&g, name, v)?;
+        }
+        set_scalar(&g, "contact_count", o.contacts)?;
+        let cg = g.create_group("contacts")?;
+        g.new_dataset_builder()
+            .with_data(ArrayView2::from_shape((c.len(), 2), c.pair.as_flattened())?)
+            .create("contacts/pair")?;
+        let values = [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring];
+        for ((field, u), data) in layout::CONTACT_FIELDS.iter().zip(values) {
+            static_1d(&cg, field, data, Some(u))?;
+        }
+        static_1d(&cg, "sliding", &c.sliding, None)?;
+        let wg = g.create_group("wall_contacts")?;
+        static_1d(&wg, "disc", &w.disc, None)?;
+        static_1d(&wg, "wall", &w.wall, None)?;
+        let values = [&w.normal_force, &w.tangential_force, &w.overlap, &w.tangential_spring];
+        for ((field, u), data) in layout::CONTACT_FIELDS.iter().zip(values) {
+            static_1d(&wg, field, data, Some(u))?;
+        }
+        static_1d(&wg, "sliding", &w.sliding, None)?;
+        Ok(())
+    }
+
+    /// Writes what the run measured so far (H0, a, stop reasons, …).
+    pub fn write_summary(&mut self, summary: &RunSummary) -> std::result::Result<(), WriteError> {
+        (|| -> Result<()> {
+            let run = self.file.group(layout::RUN)?;
+            let numbers = [
+                ("initial_height", summary.initial_height),
+                ("aspect_ratio", summary.aspect_ratio),
+                ("runout", summary.runout),
+                ("final_height", summary.final_height),
+                ("wall_seconds", summary.wall_seconds),
+            ];
+            for (name, v) in numbers {
+                if let Some(v) = v {
+                    set_scalar(&run, name, v)?;
+                }
+            }
+            for (name, v) in [
+                ("preparation_stop", &summary.preparation_stop),
+                ("collapse_stop", &summary.collapse_stop),
+            ] {
+                if let Some(v) = v {
+                    set_str(&run, name, v)?;
+                }
+            }
+            Ok(())
+        })()
+        .map_err(|e| self.error(e))
+    }
+
+    /// Pushes everything written so far to disk (and the sidecars beside it).
+    pub fn flush(&mut self) -> std::result::Result<(), WriteError> {
+        (|| -> Result<()> {
+            let run = self.file.group(layout::RUN)?;
+            set_scalar(&run, "frames", self.frames as u64)?;
+            self.file.flush()
+        })()
+        .map_err(|e| self.error(e))?;
+        if self.opts.sidecars {
+            crate::xdmf::write_sidecars(&self.path, &self.sidecar_info()).map_err(|e| WriteError {
+                path: self.path.display().to_string(),
+                message: format!("sidecar: {e}"),
+            })?;
+        }
+        Ok(())
+    }
+
+    /// What the sidecars need to know about the frames written.
+    pub fn sidecar_info(&self) -> SidecarInfo {
+        SidecarInfo {
+            discs: self.n_discs,
+            grains: self.n_grains,
+            discs_per_grain: self.discs_per_grain,
+            contact_rows: self.contacts.rows,
+            frames: self.index.clone(),
+        }
+    }
+
+    /// Records the final status and closes the file.
+    pub fn finish(mut self, status: &Status) -> std::result::Result<(), WriteError> {
+        (|| -> Result<()> {
+            let run = self.file.group(layout::RUN)?;
+            set_str(&run, "status", &status.text())?;
+            set_str(&run, "finished", &crate::now_rfc3339())?;
+            Ok(())
+        })()
+        .map_err(|e| self.error(e))?;
+        self.flush()?;
+        let path = self.path.clone();
+        drop(self.file);
+        // Closing errors surface as a failure to reopen.
+        File::open(&path).map(|_| ()).map_err(|e| WriteError {
+            path: path.display().to_string(),
+            message: format!("file does not reopen after closing: {e}"),
+        })
+    }
+}
