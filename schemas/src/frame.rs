@@ -55,6 +55,9 @@ pub struct Provenance {
     pub half_width: f64,
     /// dt (T).
     pub dt: f64,
+    /// Height of the region the grains were placed in (L), which sets the
+    /// impact speed of the time-step choice; kept so a restart chooses the same dt.
+    pub placement_height: f64,
     /// A run restarted from a recorded preparation: that file and frame.
     pub prepared_from: Option<String>,
 }

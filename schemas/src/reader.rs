@@ -265,6 +265,7 @@ impl Recording {
             law: attr_str(&params, "law").unwrap_or_default(),
             half_width: attr::<f64>(&params, "half_width").unwrap_or(f64::NAN),
             dt: attr::<f64>(&params, "dt").unwrap_or(f64::NAN),
+            placement_height: attr::<f64>(&params, "placement_height").unwrap_or(f64::NAN),
             prepared_from,
         };
         self.status = Status::parse(&attr_str(&run, "status").unwrap_or_else(|| "running".into()));

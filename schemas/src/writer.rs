@@ -406,6 +406,7 @@ impl Writer {
         set_str(&params, "law", &prov.law)?;
         set_scalar(&params, "half_width", prov.half_width)?;
         set_scalar(&params, "dt", prov.dt)?;
+        set_scalar(&params, "placement_height", prov.placement_height)?;
         set_scalar(&params, "grains", g as u64)?;
         set_scalar(&params, "discs", n as u64)?;
         set_scalar(&params, "discs_per_grain", nl as u64)?;
@@ -586,17 +587,18 @@ impl Writer {
         set_scalar(&g, "time", f.time)?;
         set_scalar(&g, "phase", f.phase)?;
         let (n, gr) = (self.n_discs, self.n_grains);
-        let pairs2 = |name: &str, data: &[f64], rows: usize| -> Result<()> {
-            g.new_dataset_builder()
+        let pairs2 = |name: &str, data: &[f64], rows: usize, u: &str| -> Result<()> {
+            let ds = g
+                .new_dataset_builder()
                 .with_data(ArrayView2::from_shape((rows, 2), data)?)
                 .create(name)?;
-            Ok(())
+            set_str(&ds, "unit", u)
         };
-        pairs2("disc_position", &f.disc_position, n)?;
-        pairs2("disc_velocity", &f.disc_velocity, n)?;
-        pairs2("grain_position", &f.grain_position, gr)?;
-        pairs2("grain_velocity", &f.grain_velocity, gr)?;
-        pairs2("grain_force", &f.grain_force, gr)?;
+        pairs2("disc_position", &f.disc_position, n, unit::LENGTH)?;
+        pairs2("disc_velocity", &f.disc_velocity, n, unit::VELOCITY)?;
+        pairs2("grain_position", &f.grain_position, gr, unit::LENGTH)?;
+        pairs2("grain_velocity", &f.grain_velocity, gr, unit::VELOCITY)?;
+        pairs2("grain_force", &f.grain_force, gr, unit::FORCE)?;
         static_1d(&g, "grain_orientation", &f.grain_orientation, Some(unit::ANGLE))?;
         static_1d(
             &g,

@@ -70,13 +70,22 @@ pub enum RunError {
     TimeLimit { phase: &'static str, max_time: f64 },
     #[error("scene cannot be set up: {0}")]
     Setup(String),
+    #[error("{phase} interrupted at t = {time:.4} (signal, or the recorder stopped)")]
+    Interrupted { phase: &'static str, time: f64 },
 }
 
-/// Called as a run goes on (progress display, later the recorder).
+/// Called as a run goes on (progress display, the recorder).
 pub trait Observer {
+    /// At the start of a phase (for the collapse: walls removed, t = 0).
     fn phase_started(&mut self, _phase: Phase, _settings: &PhaseSettings, _world: &World) {}
     /// After every step; `t` is the phase time.
     fn stepped(&mut self, _phase: Phase, _t: f64, _world: &World) {}
+    /// When a phase has ended (for the preparation: walls still in place).
+    fn phase_ended(&mut self, _phase: Phase, _outcome: &PhaseOutcome, _world: &World) {}
+    /// Asked after every step: true ends the run with [`RunError::Interrupted`].
+    fn should_stop(&self) -> bool {
+        false
+    }
 }
 
 /// An observer that does nothing.
@@ -99,7 +108,8 @@ pub struct Outcome {
     pub runout: f64,
     /// H∞: top of the highest disc at rest (length).
     pub final_height: f64,
-    pub preparation: PhaseOutcome,
+    /// `None` for a collapse started from a recorded preparation.
+    pub preparation: Option<PhaseOutcome>,
     pub collapse: PhaseOutcome,
     pub dt: f64,
     pub steps: u64,
@@ -141,12 +151,30 @@ impl Column {
         let r0 = scene.column.half_width;
         let m = &scene.material;
         let placed = placement::place(&mut rng, &radii, r0, scene.column.placement_fraction(), m.density);
+        let (world, dt_choice) = Column::build_world(&scene, &placed.grains, placed.region_height)?;
+        Ok(Column {
+            scene,
+            world,
+            dt_choice,
+            placement_height: placed.region_height,
+        })
+    }
+
+    /// Chooses dt (unless the scene fixes it) and builds the world of
+    /// `grains` with its floor and side walls.
+    fn build_world(
+        scene: &Scene,
+        grains: &[GrainSpec],
+        region_height: f64,
+    ) -> Result<(World, Option<TimeStepChoice>), RunError> {
+        let r0 = scene.column.half_width;
+        let m = &scene.material;
         let (dt, choice) = match scene.integration.dt {
             Some(dt) => (dt, None),
             None => {
                 let choice = timestep::choose(
                     &scene.contact.law(),
-                    &load_estimate(&scene, &placed.grains, placed.region_height),
+                    &load_estimate(scene, grains, region_height),
                     scene.integration.steps_per_period,
                 )
                 .map_err(RunError::Setup)?;
@@ -165,13 +193,92 @@ impl Column {
             threads: effective_threads(scene.run.threads),
         };
         let walls = vec![Wall::floor(), Wall::left(r0), Wall::right(r0)];
-        let world = World::new(&placed.grains, walls, settings);
-        Ok(Column {
+        Ok((World::new(grains, walls, settings), choice))
+    }
+
+    /// A column whose preparation was recorded in `recording`: its grains
+    /// (radii from the file), and the state of its `prepared` checkpoint, or
+    /// of preparation frame `frame` (which must hold its contacts). The
+    /// scene must describe the same grains; its contact law, friction,
+    /// damping and the rest may differ.
+    pub fn from_recording(
+        scene: Scene,
+        recording: &schemas::Recording,
+        frame: Option<usize>,
+    ) -> Result<Column, RunError> {
+        let setup = |m: String| RunError::Setup(m);
+        let file = recording.path().display().to_string();
+        let st = &recording.statics;
+        let col = &scene.column;
+        if st.grains() != col.grains || st.discs_per_grain as usize != col.discs_per_grain {
+            return Err(setup(format!(
+                "column.grains = {}, column.discs_per_grain = {}, but {file} holds {} grains of {} disc(s)",
+                col.grains,
+                col.discs_per_grain,
+                st.grains(),
+                st.discs_per_grain
+            )));
+        }
+        if recording.provenance.half_width != col.half_width {
+            return Err(setup(format!(
+                "column.half_width = {}, but {file} was prepared between walls at R0 = {}",
+                col.half_width, recording.provenance.half_width
+            )));
+        }
+        let state = match frame {
+            None => recording.checkpoint("prepared"),
+            Some(k) => recording.frame(k, true),
+        }
+        .map_err(|e| setup(e.to_string()))?;
+        if let Some(k) = frame {
+            if state.phase != schemas::Phase::Preparation as u8 {
+                return Err(setup(format!(
+                    "frame {k} of {file} is a collapse frame; --from continues from a preparation frame"
+                )));
+            }
+            if state.contacts.is_none() {
+                return Err(setup(format!(
+                    "frame {k} of {file} holds no contacts, whose springs a restart needs: record it with \
+                     record.preparation.contacts = true, or start from the prepared checkpoint (no --frame)"
+                )));
+            }
+        }
+        let nl = col.discs_per_grain;
+        let m = &scene.material;
+        let mut specs = Vec::with_capacity(st.grains());
+        for g in 0..st.grains() {
+            let radii = st.radius[g * nl..(g + 1) * nl].to_vec();
+            let mass = Body::new(&radii, m.density).mass;
+            if (mass - st.grain_mass[g]).abs() > 1e-12 * mass {
+                return Err(setup(format!(
+                    "material.density = {} gives grain {g} a mass of {mass}, {file} records {}: \
+                     the packing was made with another density",
+                    m.density, st.grain_mass[g]
+                )));
+            }
+            specs.push(GrainSpec {
+                x: state.grain_position[2 * g],
+                y: state.grain_position[2 * g + 1],
+                theta: state.grain_orientation[g],
+                vx: state.grain_velocity[2 * g],
+                vy: state.grain_velocity[2 * g + 1],
+                omega: state.grain_angular_velocity[g],
+                radii,
+            });
+        }
+        let placement_height = recording.provenance.placement_height;
+        let (world, dt_choice) = Column::build_world(&scene, &specs, placement_height)?;
+        let mut column = Column {
             scene,
             world,
-            dt_choice: choice,
-            placement_height: placed.region_height,
-        })
+            dt_choice,
+            placement_height,
+        };
+        column
+            .world
+            .restore(&state)
+            .map_err(|e| setup(format!("{file}: {e}")))?;
+        Ok(column)
     }
 
     /// Prepares and collapses the column.
@@ -179,6 +286,23 @@ impl Column {
         let start = Instant::now();
         let steps0 = self.world.steps;
         let preparation = self.run_phase(Phase::Preparation, observer)?;
+        self.collapse(Some(preparation), start, steps0, observer)
+    }
+
+    /// Collapses a column already prepared (see [`Column::from_recording`]).
+    pub fn run_prepared(&mut self, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
+        let start = Instant::now();
+        let steps0 = self.world.steps;
+        self.collapse(None, start, steps0, observer)
+    }
+
+    fn collapse(
+        &mut self,
+        preparation: Option<PhaseOutcome>,
+        start: Instant,
+        steps0: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, RunError> {
         let initial_height = top(&self.world);
         self.world.remove_wall("left wall");
         self.world.remove_wall("right wall");
@@ -234,6 +358,12 @@ impl Column {
             })?;
             let t = self.world.time - t0;
             observer.stepped(phase, t, &self.world);
+            if observer.should_stop() {
+                return Err(RunError::Interrupted {
+                    phase: phase.name(),
+                    time: t,
+                });
+            }
             let reason = match fixed {
                 Some(d) if t >= d => Some(StopReason::Duration),
                 Some(_) => None,
@@ -242,11 +372,13 @@ impl Column {
                     .then_some(StopReason::Rest(self.scene.rest.criterion)),
             };
             if let Some(reason) = reason {
-                return Ok(PhaseOutcome {
+                let outcome = PhaseOutcome {
                     reason,
                     duration: t,
                     steps: self.world.steps - steps0,
-                });
+                };
+                observer.phase_ended(phase, &outcome, &self.world);
+                return Ok(outcome);
             }
             if t >= settings.max_time {
                 return Err(RunError::TimeLimit {

@@ -23,6 +23,8 @@ pub use world::{World, WorldSettings};
 pub mod column;
 pub mod output;
 pub mod placement;
+pub mod recorder;
 pub mod rest;
 pub mod scene;
+pub mod snapshot;
 pub mod timestep;

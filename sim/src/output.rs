@@ -60,8 +60,9 @@ pub fn summary_toml(o: &Outcome, scene_text: &str) -> String {
         o.runout / o.half_width,
         o.final_height,
         o.final_height / o.half_width,
-        o.preparation.duration,
-        o.preparation.reason.describe(),
+        o.preparation.map_or(0.0, |p| p.duration),
+        o.preparation
+            .map_or("prepared in an earlier run", |p| p.reason.describe()),
         o.collapse.duration,
         o.collapse.reason.describe(),
         o.dt,

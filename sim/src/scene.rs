@@ -35,6 +35,8 @@ pub struct Scene {
     #[serde(default)]
     pub rest: RestSettings,
     #[serde(default)]
+    pub record: RecordSettings,
+    #[serde(default)]
     pub output: OutputSettings,
     #[serde(default)]
     pub run: RunSettings,
@@ -279,18 +281,67 @@ impl RestSettings {
     }
 }
 
-/// What a run writes.
+/// What the HDF5 recording holds and how it is written.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
-pub struct OutputSettings {
-    /// Write the final state of every disc as CSV.
-    pub final_csv: bool,
+pub struct RecordSettings {
+    /// Write the recording (`<output>.h5` and its XDMF sidecars).
+    pub enabled: bool,
+    /// Longest wall time between two flushes to disk (seconds): what a
+    /// killed run can lose.
+    pub flush_seconds: f64,
+    /// gzip level 0–9 (with shuffle); 0 stores uncompressed.
+    pub compression: u8,
+    #[serde(default = "PhaseRecord::preparation")]
+    pub preparation: PhaseRecord,
+    #[serde(default = "PhaseRecord::collapse")]
+    pub collapse: PhaseRecord,
 }
 
-impl Default for OutputSettings {
+impl Default for RecordSettings {
     fn default() -> Self {
-        OutputSettings { final_csv: true }
+        RecordSettings {
+            enabled: true,
+            flush_seconds: 5.0,
+            compression: 1,
+            preparation: PhaseRecord::preparation(),
+            collapse: PhaseRecord::collapse(),
+        }
     }
+}
+
+/// What one phase records: a frame at t = 0, every `interval` of phase
+/// time, and at the phase's end.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseRecord {
+    /// Time between frames (time); 0 records only the first and last.
+    pub interval: f64,
+    /// Record every contact (pairs, forces, overlaps, springs) in each frame.
+    pub contacts: bool,
+}
+
+impl PhaseRecord {
+    fn preparation() -> Self {
+        PhaseRecord {
+            interval: 1.0,
+            contacts: false,
+        }
+    }
+    fn collapse() -> Self {
+        PhaseRecord {
+            interval: 0.1,
+            contacts: true,
+        }
+    }
+}
+
+/// Other files a run writes.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSettings {
+    /// Also write the final state of every disc as CSV (and a summary TOML).
+    pub final_csv: bool,
 }
 
 /// How a run executes (no effect on results).
@@ -385,6 +436,17 @@ impl Scene {
             ("rest.speed", self.rest.speed, Range::Positive),
             ("rest.window", self.rest.window, Range::NonNegative),
             ("rest.study_tolerance", self.rest.study_tolerance, Range::Positive),
+            ("record.flush_seconds", self.record.flush_seconds, Range::Positive),
+            (
+                "record.preparation.interval",
+                self.record.preparation.interval,
+                Range::NonNegative,
+            ),
+            (
+                "record.collapse.interval",
+                self.record.collapse.interval,
+                Range::NonNegative,
+            ),
         ];
         let optional = [
             ("material.rotational_drag", m.rotational_drag, Range::NonNegative),
@@ -412,6 +474,12 @@ impl Scene {
                     "{} must lie inside [diameter_min, diameter_max] = [{}, {}]",
                     m.diameter_mean, m.diameter_min, m.diameter_max
                 ),
+            ));
+        }
+        if self.record.compression > 9 {
+            return Err((
+                "record.compression".into(),
+                format!("{} must be a gzip level from 0 to 9", self.record.compression),
             ));
         }
         let col = &self.column;

@@ -134,10 +134,10 @@ pub struct World {
     pub discs: Discs,
     pub walls: Vec<Wall>,
     /// Tangential spring of each disc against each wall.
-    wall_xi: Vec<[f64; MAX_WALLS]>,
+    pub(crate) wall_xi: Vec<[f64; MAX_WALLS]>,
     settings: WorldSettings,
     coefficients: Vec<Coefficients>,
-    list: NeighbourList,
+    pub(crate) list: NeighbourList,
     pair_out: Vec<PairForce>,
     /// Serial path: pair forces summed per disc as they are computed.
     pair_sums: PairSums,
@@ -364,7 +364,7 @@ impl World {
         self.check(totals)
     }
 
-    fn rebuild_list(&mut self, keep_history: bool) {
+    pub(crate) fn rebuild_list(&mut self, keep_history: bool) {
         let (x, y) = if self.rod_path {
             (&self.discs.x, &self.discs.y)
         } else {
@@ -417,7 +417,7 @@ impl World {
     }
 
     /// Disc states from grain states: x_k = X + b_k·u, v_k = V + ω × (b_k·u).
-    fn derive_discs(&mut self) {
+    pub(crate) fn derive_discs(&mut self) {
         let g = &self.grains;
         let d = &mut self.discs;
         let n = g.len();

@@ -8,7 +8,13 @@ use std::time::{Duration, Instant};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use sim::column::{Column, Observer, Outcome, Phase, RunError, effective_threads};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use schemas::{RunSummary, Status};
+use signal_hook::consts::{SIGINT, SIGTERM};
+use sim::column::{Column, Observer, Outcome, Phase, PhaseOutcome, RunError, effective_threads};
+use sim::recorder::Recorder;
 use sim::scene::{PhaseSettings, Scene};
 use sim::world::World;
 
@@ -22,13 +28,21 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Prepare a column, remove its walls and follow the collapse until rest.
+    /// Prepare a column, remove its walls and follow the collapse until rest,
+    /// recording the run to one HDF5 file with XDMF sidecars for ParaView.
     Run {
         /// Scene file (TOML).
         scene: PathBuf,
-        /// Output file (final-state CSV); default out/<scene name>.csv.
+        /// Recording (HDF5); default out/<scene name>.h5. Sidecars go beside it.
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// Start the collapse from the preparation recorded in this file
+        /// (its `prepared` checkpoint, or --frame) instead of preparing anew.
+        #[arg(long, value_name = "PREPARED.h5")]
+        from: Option<PathBuf>,
+        /// With --from: the preparation frame to start from (it must hold its contacts).
+        #[arg(long, requires = "from")]
+        frame: Option<usize>,
         /// Override a scene entry, e.g. --set contact.friction=0.3 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
@@ -41,13 +55,16 @@ enum Command {
     },
 }
 
-/// Exit codes: 0 completed, 1 numerical failure or I/O error, 2 bad input, 3 not at rest in time.
+/// Exit codes: 0 completed, 1 numerical failure or I/O error, 2 bad input,
+/// 3 not at rest in time, 130 interrupted (SIGINT or SIGTERM).
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
             scene,
             output,
+            from,
+            frame,
             mut overrides,
             threads,
             quiet,
@@ -55,25 +72,53 @@ fn main() -> ExitCode {
             if let Some(t) = threads {
                 overrides.push(format!("run.threads={t}"));
             }
-            run(scene, output, &overrides, quiet)
+            run(RunArgs {
+                path: scene,
+                output,
+                from,
+                frame,
+                overrides,
+                quiet,
+            })
         }
     }
 }
 
-fn run(path: PathBuf, output: Option<PathBuf>, overrides: &[String], quiet: bool) -> ExitCode {
-    let scene = match Scene::load(&path, overrides) {
+struct RunArgs {
+    path: PathBuf,
+    output: Option<PathBuf>,
+    from: Option<PathBuf>,
+    frame: Option<usize>,
+    overrides: Vec<String>,
+    quiet: bool,
+}
+
+/// SIGINT and SIGTERM set the flag (the run stops at the next step and the
+/// recording closes as "interrupted"); a second SIGINT exits at once.
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        let _ = signal_hook::flag::register_conditional_shutdown(signal, 130, flag.clone());
+        let _ = signal_hook::flag::register(signal, flag.clone());
+    }
+    flag
+}
+
+fn run(args: RunArgs) -> ExitCode {
+    let scene = match Scene::load(&args.path, &args.overrides) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    let output = output.unwrap_or_else(|| {
-        let stem = path
+    let output = args.output.clone().unwrap_or_else(|| {
+        let stem = args
+            .path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or("run".into());
-        PathBuf::from("out").join(format!("{stem}.csv"))
+        PathBuf::from("out").join(format!("{stem}.h5"))
     });
     let threads = effective_threads(scene.run.threads);
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
@@ -85,7 +130,21 @@ fn run(path: PathBuf, output: Option<PathBuf>, overrides: &[String], quiet: bool
     };
     let scene_text = scene.to_toml();
     pool.install(|| {
-        let mut column = match Column::new(scene) {
+        let prepared = match &args.from {
+            None => None,
+            Some(from) => match schemas::Recording::open(from) {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    eprintln!("error: --from: {e}");
+                    return ExitCode::from(2);
+                }
+            },
+        };
+        let built = match &prepared {
+            None => Column::new(scene),
+            Some(rec) => Column::from_recording(scene, rec, args.frame),
+        };
+        let mut column = match built {
             Ok(c) => c,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -95,7 +154,7 @@ fn run(path: PathBuf, output: Option<PathBuf>, overrides: &[String], quiet: bool
         let w = &column.world;
         eprintln!(
             "scene {}: {} grains of {} disc(s) ({} discs), R0 = {}, law {}, {} thread(s)",
-            path.display(),
+            args.path.display(),
             w.grains.len(),
             column.scene.column.discs_per_grain,
             w.discs.len(),
@@ -107,38 +166,133 @@ fn run(path: PathBuf, output: Option<PathBuf>, overrides: &[String], quiet: bool
             Some(choice) => eprintln!("time step chosen: {choice}"),
             None => eprintln!("time step fixed by the scene: dt = {:.4e}", w.settings().dt),
         }
-        let mut progress = Progress::new(quiet, column.scene.column.half_width);
-        let result = column.run(&mut progress);
-        progress.finish();
-        match result {
-            Ok(outcome) => {
-                print_summary(&outcome);
-                if column.scene.output.final_csv {
-                    let summary = output.with_extension("summary.toml");
-                    let written = sim::output::write_final_state(&output, &column.world).and_then(|_| {
-                        sim::output::write_atomically(&summary, |f| {
-                            f.write_all(sim::output::summary_toml(&outcome, &scene_text).as_bytes())
-                        })
-                    });
-                    if let Err(e) = written {
-                        eprintln!("error: cannot write {}: {e}", output.display());
-                        return ExitCode::from(1);
-                    }
-                    eprintln!("wrote {} and {}", output.display(), summary.display());
+        let prepared_from = args.from.as_ref().map(|p| match args.frame {
+            Some(k) => format!("{} (frame {k})", p.display()),
+            None => format!("{} (checkpoint prepared)", p.display()),
+        });
+        if let Some(p) = &prepared_from {
+            eprintln!("starting the collapse from {p}");
+        }
+        let stop = stop_flag();
+        let recorder = if column.scene.record.enabled {
+            column.world.set_work_tracking(true);
+            match Recorder::start(&output, &column, prepared_from, stop.clone()) {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(1);
                 }
-                ExitCode::SUCCESS
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                eprintln!("nothing was written: the run did not complete");
-                match e {
-                    RunError::TimeLimit { .. } => ExitCode::from(3),
-                    RunError::Setup(_) => ExitCode::from(2),
-                    RunError::Numerical { .. } => ExitCode::from(1),
+        } else {
+            None
+        };
+        let mut observer = RunObserver {
+            progress: Progress::new(args.quiet, column.scene.column.half_width),
+            recorder,
+            stop,
+        };
+        let result = if prepared.is_some() {
+            column.run_prepared(&mut observer)
+        } else {
+            column.run(&mut observer)
+        };
+        observer.progress.finish();
+        let (status, summary) = match &result {
+            Ok(o) => (
+                Status::Completed,
+                RunSummary {
+                    initial_height: Some(o.initial_height),
+                    aspect_ratio: Some(o.aspect_ratio),
+                    preparation_stop: o.preparation.map(|p| p.reason.describe().to_string()),
+                    collapse_stop: Some(o.collapse.reason.describe().to_string()),
+                    runout: Some(o.runout),
+                    final_height: Some(o.final_height),
+                    wall_seconds: Some(o.wall_seconds),
+                },
+            ),
+            Err(RunError::Interrupted { .. }) if observer.stop.load(Ordering::Relaxed) => {
+                (Status::Interrupted, RunSummary::default())
+            }
+            Err(e) => (Status::Failed(e.to_string()), RunSummary::default()),
+        };
+        let mut code = match &result {
+            Ok(_) => ExitCode::SUCCESS,
+            Err(RunError::TimeLimit { .. }) => ExitCode::from(3),
+            Err(RunError::Setup(_)) => ExitCode::from(2),
+            Err(RunError::Interrupted { .. }) if observer.stop.load(Ordering::Relaxed) => ExitCode::from(130),
+            Err(_) => ExitCode::from(1),
+        };
+        if let Err(e) = &result {
+            eprintln!("error: {e}");
+        }
+        if let Some(recorder) = observer.recorder.take() {
+            let path = recorder.path().to_path_buf();
+            match recorder.finish(status.clone(), &column.world, summary) {
+                Ok(()) => {
+                    let (x3, x2) = schemas::xdmf::sidecar_paths(&path);
+                    eprintln!(
+                        "recorded {} (status {}), sidecars {} and {}",
+                        path.display(),
+                        status.text(),
+                        x3.display(),
+                        x2.display()
+                    );
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    code = ExitCode::from(1);
                 }
             }
         }
+        if let Ok(outcome) = &result {
+            print_summary(outcome);
+            if column.scene.output.final_csv {
+                let csv = output.with_extension("csv");
+                let summary = output.with_extension("summary.toml");
+                let written = sim::output::write_final_state(&csv, &column.world).and_then(|_| {
+                    sim::output::write_atomically(&summary, |f| {
+                        f.write_all(sim::output::summary_toml(outcome, &scene_text).as_bytes())
+                    })
+                });
+                if let Err(e) = written {
+                    eprintln!("error: cannot write {}: {e}", csv.display());
+                    return ExitCode::from(1);
+                }
+                eprintln!("wrote {} and {}", csv.display(), summary.display());
+            }
+        }
+        code
     })
+}
+
+/// The progress display, the recorder and the stop flag, as one observer.
+struct RunObserver {
+    progress: Progress,
+    recorder: Option<Recorder>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Observer for RunObserver {
+    fn phase_started(&mut self, phase: Phase, settings: &PhaseSettings, world: &World) {
+        self.progress.phase_started(phase, settings, world);
+        if let Some(r) = &mut self.recorder {
+            r.phase_started(phase, settings, world);
+        }
+    }
+    fn stepped(&mut self, phase: Phase, t: f64, world: &World) {
+        self.progress.stepped(phase, t, world);
+        if let Some(r) = &mut self.recorder {
+            r.stepped(phase, t, world);
+        }
+    }
+    fn phase_ended(&mut self, phase: Phase, outcome: &PhaseOutcome, world: &World) {
+        if let Some(r) = &mut self.recorder {
+            r.phase_ended(phase, outcome, world);
+        }
+    }
+    fn should_stop(&self) -> bool {
+        self.stop.load(Ordering::Relaxed) || self.recorder.as_ref().is_some_and(|r| r.should_stop())
+    }
 }
 
 fn print_summary(o: &Outcome) {
@@ -161,11 +315,10 @@ fn print_summary(o: &Outcome) {
         o.final_height / o.half_width,
         o.final_height / o.initial_height
     );
-    println!(
-        "prepared   {:.3} time units, {}",
-        o.preparation.duration,
-        o.preparation.reason.describe()
-    );
+    match &o.preparation {
+        Some(p) => println!("prepared   {:.3} time units, {}", p.duration, p.reason.describe()),
+        None => println!("prepared   in an earlier run (--from)"),
+    }
     println!(
         "collapsed  {:.3} time units, {}",
         o.collapse.duration,

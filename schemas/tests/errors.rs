@@ -1,0 +1,109 @@
+//! The reader refuses what it cannot read with a message naming the file,
+//! the dataset and, where it helps, the scene setting.
+
+mod support;
+
+use schemas::*;
+
+fn recorded(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("schemas-err-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.h5");
+    let st = support::statics(4, 1);
+    let opts = WriteOptions {
+        sidecars: false,
+        ..WriteOptions::default()
+    };
+    let mut w = Writer::create(&path, &st, &support::provenance(), opts).unwrap();
+    for k in 0..3 {
+        let mut f = support::frame(&st, k, k == 2);
+        f.grain_position = f.disc_position.clone();
+        f.grain_velocity = f.disc_velocity.clone();
+        w.append(&f).unwrap();
+    }
+    w.finish(&Status::Completed).unwrap();
+    path
+}
+
+fn open_err(path: &std::path::Path) -> String {
+    match Recording::open(path) {
+        Ok(_) => panic!("{} opened", path.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn truncated_file_is_refused() {
+    let path = recorded("truncated");
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let e = open_err(&path);
+    assert!(e.contains("run.h5") && e.contains("not a readable HDF5 file"), "{e}");
+}
+
+#[test]
+fn other_schema_version_is_refused() {
+    let path = recorded("version");
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        f.delete_attr("schema_version").unwrap();
+        f.new_attr::<u32>()
+            .shape(())
+            .create("schema_version")
+            .unwrap()
+            .write_scalar(&7u32)
+            .unwrap();
+    }
+    let e = open_err(&path);
+    assert!(e.contains("schema version 7") && e.contains("reads version 1"), "{e}");
+}
+
+#[test]
+fn missing_dataset_is_named() {
+    let path = recorded("missing");
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        f.unlink("particles/grains/torque").unwrap();
+    }
+    let e = open_err(&path);
+    assert!(e.contains("particles/grains/torque/value is missing"), "{e}");
+}
+
+#[test]
+fn shortened_series_is_truncated_data() {
+    let path = recorded("short");
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        f.dataset("observables/dissipated_drag/value")
+            .unwrap()
+            .resize([1])
+            .unwrap();
+    }
+    let e = open_err(&path);
+    assert!(
+        e.contains("observables/dissipated_drag/value is truncated: 1 entries where 3"),
+        "{e}"
+    );
+}
+
+#[test]
+fn contacts_not_recorded_name_the_setting_and_other_files_are_refused() {
+    let path = recorded("contacts");
+    let r = Recording::open(&path).unwrap();
+    assert!(r.contacts(2).is_ok());
+    let e = r.contacts(0).unwrap_err().to_string();
+    assert!(
+        e.contains("contacts not recorded in frame 0") && e.contains("record.preparation.contacts = true"),
+        "{e}"
+    );
+    assert!(
+        r.checkpoint("prepared")
+            .unwrap_err()
+            .to_string()
+            .contains("checkpoints/prepared is missing")
+    );
+    let text = path.with_extension("txt");
+    std::fs::write(&text, "not hdf5").unwrap();
+    assert!(open_err(&text).contains("not a readable HDF5 file"));
+    assert!(open_err(&path.with_extension("nothing")).contains("no such file"));
+}

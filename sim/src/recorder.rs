@@ -1,0 +1,324 @@
+//! The recorder: an [`Observer`] that turns the run into frames at the
+//! scene's cadence and hands them, over a bounded channel, to a writer
+//! thread that owns the HDF5 file (no HDF5 call happens on the simulation's
+//! threads). The writer flushes at a bounded interval of wall time, so a
+//! killed run keeps every frame written before its last flush.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use schemas::{Frame, Provenance, RunSummary, StaticData, Status, WallInfo, WriteError, WriteOptions, Writer};
+
+use crate::column::{Column, Observer, Phase, PhaseOutcome, top};
+use crate::scene::{PhaseRecord, PhaseSettings, RecordSettings};
+use crate::snapshot::frame_of;
+use crate::world::World;
+
+/// Frames that may wait for the writer before the simulation blocks.
+const QUEUE: usize = 4;
+
+enum Message {
+    Frame(Box<Frame>),
+    Checkpoint(&'static str, Box<Frame>),
+    /// The preparation lasted this long: move earlier frames' time origin.
+    WallsRemoved(f64),
+    Summary(RunSummary),
+    Finish(Status),
+}
+
+/// The static data of a world, as recorded.
+pub fn static_data(world: &World) -> StaticData {
+    let d = &world.discs;
+    let g = &world.grains;
+    StaticData {
+        discs_per_grain: (d.len() / g.len().max(1)) as u32,
+        radius: d.radius.clone(),
+        disc_mass: d.mass.clone(),
+        grain: d.grain.clone(),
+        body_offset: d.offset.clone(),
+        grain_mass: g.mass.clone(),
+        grain_inertia: g.inertia.clone(),
+        walls: world
+            .walls
+            .iter()
+            .map(|w| WallInfo {
+                name: w.name.to_string(),
+                normal: w.normal,
+                offset: w.offset,
+            })
+            .collect(),
+    }
+}
+
+/// The provenance of a column run.
+pub fn provenance(column: &Column, prepared_from: Option<String>) -> Provenance {
+    let s = &column.scene;
+    Provenance {
+        scene_toml: s.to_toml(),
+        scene_name: s.name.clone(),
+        seed: s.seed,
+        program: "sim".into(),
+        program_version: env!("CARGO_PKG_VERSION").into(),
+        created: schemas::now_rfc3339(),
+        law: s.contact.law.name().into(),
+        half_width: s.column.half_width,
+        dt: column.world.settings().dt,
+        placement_height: column.placement_height,
+        prepared_from,
+    }
+}
+
+/// Records a run into one HDF5 file.
+pub struct Recorder {
+    path: PathBuf,
+    sender: Option<SyncSender<Message>>,
+    thread: Option<JoinHandle<Result<(), WriteError>>>,
+    settings: RecordSettings,
+    phase: Phase,
+    record: PhaseRecord,
+    /// Phase time of the next frame.
+    next: f64,
+    last_step: Option<u64>,
+    /// The time origin is at wall removal (always, once the collapse runs).
+    origin_at_removal: bool,
+    stop: Arc<AtomicBool>,
+    failed: Arc<AtomicBool>,
+}
+
+impl Recorder {
+    /// Creates the file and starts the writer thread. `stop` is the flag
+    /// signals set; the run stops at the next step once it is set.
+    pub fn start(
+        path: &Path,
+        column: &Column,
+        prepared_from: Option<String>,
+        stop: Arc<AtomicBool>,
+    ) -> Result<Recorder, WriteError> {
+        let settings = column.scene.record.clone();
+        let statics = static_data(&column.world);
+        let provenance = provenance(column, prepared_from);
+        let opts = WriteOptions {
+            compression: settings.compression,
+            ..WriteOptions::default()
+        };
+        let (sender, receiver) = sync_channel::<Message>(QUEUE);
+        let (ready_tx, ready_rx) = sync_channel::<Result<(), WriteError>>(1);
+        let failed = Arc::new(AtomicBool::new(false));
+        let flush = Duration::from_secs_f64(settings.flush_seconds);
+        let thread_path = path.to_path_buf();
+        let thread_failed = failed.clone();
+        let thread = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(
+                move || match Writer::create(&thread_path, &statics, &provenance, opts) {
+                    Ok(w) => {
+                        let _ = ready_tx.send(Ok(()));
+                        write_loop(w, receiver, flush, &thread_failed)
+                    }
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        Ok(())
+                    }
+                },
+            )
+            .map_err(|e| WriteError {
+                path: path.display().to_string(),
+                message: format!("cannot start the writer thread: {e}"),
+            })?;
+        let ready = ready_rx.recv().unwrap_or_else(|_| {
+            Err(WriteError {
+                path: path.display().to_string(),
+                message: "the writer thread ended before creating the file".into(),
+            })
+        });
+        if let Err(e) = ready {
+            let _ = thread.join();
+            return Err(e);
+        }
+        Ok(Recorder {
+            path: path.to_path_buf(),
+            sender: Some(sender),
+            thread: Some(thread),
+            record: settings.preparation.clone(),
+            settings,
+            phase: Phase::Preparation,
+            next: 0.0,
+            last_step: None,
+            origin_at_removal: false,
+            stop,
+            failed,
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn send(&mut self, m: Message) {
+        let gone = match &self.sender {
+            Some(s) => s.send(m).is_err(),
+            None => true,
+        };
+        if gone {
+            self.failed.store(true, Ordering::Relaxed);
+        }
+    }
+
+    fn send_frame(&mut self, t: f64, world: &World) {
+        let phase = match self.phase {
+            Phase::Preparation => schemas::Phase::Preparation,
+            Phase::Collapse => schemas::Phase::Collapse,
+        };
+        let frame = frame_of(world, phase as u8, t, self.record.contacts);
+        self.last_step = Some(world.steps);
+        self.send(Message::Frame(Box::new(frame)));
+    }
+
+    /// Writes the summary, the final state (unless already written) and the
+    /// status, then waits for the writer to close the file.
+    pub fn finish(mut self, status: Status, world: &World, summary: RunSummary) -> Result<(), WriteError> {
+        if self.last_step != Some(world.steps) {
+            // The world's clock is the phase time (reset at wall removal).
+            self.send_frame(world.time, world);
+        }
+        self.send(Message::Summary(summary));
+        self.send(Message::Finish(status));
+        self.sender = None;
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            _ => Err(WriteError {
+                path: self.path.display().to_string(),
+                message: "the writer thread panicked".into(),
+            }),
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn phase_started(&mut self, phase: Phase, _settings: &PhaseSettings, world: &World) {
+        self.phase = phase;
+        self.record = match phase {
+            Phase::Preparation => self.settings.preparation.clone(),
+            Phase::Collapse => self.settings.collapse.clone(),
+        };
+        if phase == Phase::Collapse && !self.origin_at_removal {
+            // Started from a recorded preparation: no frame to move.
+            self.send(Message::WallsRemoved(0.0));
+            self.origin_at_removal = true;
+        }
+        self.send_frame(0.0, world);
+        self.next = self.record.interval;
+    }
+
+    fn stepped(&mut self, _phase: Phase, t: f64, world: &World) {
+        let interval = self.record.interval;
+        // Half a step of slack, so that frames fall on the step nearest their time.
+        if interval > 0.0 && t + 0.5 * world.settings().dt >= self.next {
+            self.send_frame(t, world);
+            while self.next <= t + 0.5 * world.settings().dt {
+                self.next += interval;
+            }
+        }
+    }
+
+    fn phase_ended(&mut self, phase: Phase, outcome: &PhaseOutcome, world: &World) {
+        if self.last_step != Some(world.steps) {
+            self.send_frame(outcome.duration, world);
+        }
+        if phase == Phase::Preparation {
+            let mut prepared = frame_of(world, schemas::Phase::Preparation as u8, 0.0, true);
+            prepared.time = 0.0;
+            self.send(Message::Checkpoint("prepared", Box::new(prepared)));
+            self.send(Message::WallsRemoved(outcome.duration));
+            self.origin_at_removal = true;
+            let h0 = top(world);
+            let r0 = -world
+                .walls
+                .iter()
+                .find(|w| w.name == "left wall")
+                .map_or(f64::NAN, |w| w.offset);
+            self.send(Message::Summary(RunSummary {
+                initial_height: Some(h0),
+                aspect_ratio: Some(h0 / r0),
+                preparation_stop: Some(outcome.reason.describe().into()),
+                ..RunSummary::default()
+            }));
+        }
+    }
+
+    fn should_stop(&self) -> bool {
+        self.stop.load(Ordering::Relaxed) || self.failed.load(Ordering::Relaxed)
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Dropped without finish (a panic on the simulation side): close the file as failed.
+        if let Some(s) = self.sender.take() {
+            let _ = s.send(Message::Finish(Status::Failed(
+                "the run ended without closing the recording".into(),
+            )));
+        }
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The writer thread: writes what arrives, flushes when `flush` has passed
+/// since the last flush and something is unwritten, closes on Finish.
+fn write_loop(
+    mut w: Writer,
+    receiver: Receiver<Message>,
+    flush: Duration,
+    failed: &AtomicBool,
+) -> Result<(), WriteError> {
+    let mut last_flush = Instant::now();
+    let mut dirty = false;
+    let mut error: Option<WriteError> = None;
+    let status = loop {
+        let message = match receiver.recv_timeout(flush) {
+            Ok(m) => Some(m),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => {
+                break Status::Failed("the run ended without closing the recording".into());
+            }
+        };
+        if let Some(m) = message {
+            let result = match m {
+                Message::Finish(status) => break status,
+                _ if error.is_some() => Ok(()),
+                Message::Frame(f) => w.append(&f),
+                Message::Checkpoint(name, f) => w.write_checkpoint(name, &f),
+                Message::WallsRemoved(d) => w.set_origin_at_wall_removal(d),
+                Message::Summary(s) => w.write_summary(&s),
+            };
+            dirty = true;
+            if let Err(e) = result {
+                failed.store(true, Ordering::Relaxed);
+                error.get_or_insert(e);
+            }
+        }
+        if dirty && error.is_none() && last_flush.elapsed() >= flush {
+            if let Err(e) = w.flush() {
+                failed.store(true, Ordering::Relaxed);
+                error.get_or_insert(e);
+            }
+            last_flush = Instant::now();
+            dirty = false;
+        }
+    };
+    let status = match &error {
+        Some(e) => Status::Failed(format!("recording: {e}")),
+        None => status,
+    };
+    let closed = w.finish(&status);
+    match error {
+        Some(e) => Err(e),
+        None => closed,
+    }
+}
