@@ -1,17 +1,26 @@
 #!/usr/bin/env bash
 # Installs what a fresh machine lacks, idempotently: the system HDF5 library
-# with pkg-config (for the recorder), and the Rust components the checks use.
+# with pkg-config (for the recorder), ParaView with its Python (pvpython, for
+# the sidecar test), a Python virtual environment with h5py (target/venv,
+# for the interoperability test), and the Rust components the checks use.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 need=()
-for pkg in libhdf5-dev pkg-config; do
+for pkg in libhdf5-dev pkg-config hdf5-tools paraview python3-paraview python3-venv; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
-  echo "setup: installing ${need[*]}"
+  echo "setup: installing ${need[*]} (Debian packages)"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}" >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+fi
+
+if ! target/venv/bin/python -c "import h5py" >/dev/null 2>&1; then
+  echo "setup: creating target/venv with h5py (PyPI)"
+  python3 -m venv target/venv
+  target/venv/bin/pip install -q --disable-pip-version-check h5py numpy
 fi
 
 for component in rustfmt clippy; do

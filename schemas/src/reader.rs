@@ -348,6 +348,33 @@ impl Recording {
                 self.contacts_index = index;
             }
         }
+        // A killed run may have indexed contact rows it did not write: its
+        // complete frames end before the first such frame.
+        let complete = [&self.contacts_index, &self.wall_contacts_index]
+            .iter()
+            .map(|ix| {
+                (0..ix.first.len())
+                    .find(|&k| (ix.first[k] + ix.count[k]) as usize > ix.rows)
+                    .unwrap_or(ix.first.len())
+            })
+            .min()
+            .unwrap_or(0);
+        if complete < flushed {
+            return Err(ReadError::Truncated {
+                path: self.path.display().to_string(),
+                dataset: format!("{}/pair", layout::CONTACTS),
+                expected: flushed,
+                found: complete,
+            });
+        }
+        self.times.truncate(complete);
+        self.steps.truncate(complete);
+        self.phases.truncate(complete);
+        for ix in [&mut self.contacts_index, &mut self.wall_contacts_index] {
+            ix.first.truncate(complete);
+            ix.count.truncate(complete);
+            ix.recorded.truncate(complete);
+        }
         Ok(())
     }
 

@@ -16,9 +16,14 @@ use crate::xdmf::{FrameIndex, SidecarInfo};
 /// How the file is written (no effect on its content).
 #[derive(Clone, Debug)]
 pub struct WriteOptions {
-    /// gzip (deflate) level with the shuffle filter, 0 for none.
+    /// gzip (deflate) level with the shuffle filter for the integer
+    /// datasets (indices, flags: 20–50× smaller, cheaply), 0 for none.
     pub compression: u8,
-    /// Chunk cache per dataset (bytes).
+    /// Compress the floating-point datasets too (10–30 % smaller, at a
+    /// cost in writer CPU that a run on every core pays in wall time).
+    pub compress_floats: bool,
+    /// Chunk cache per dataset (bytes): small, so that finished frame chunks
+    /// are compressed and written as the run goes, not all at the next flush.
     pub chunk_cache_bytes: usize,
     /// Write the XDMF sidecars beside the file at every flush.
     pub sidecars: bool,
@@ -28,7 +33,8 @@ impl Default for WriteOptions {
     fn default() -> Self {
         WriteOptions {
             compression: 1,
-            chunk_cache_bytes: 4 << 20,
+            compress_floats: false,
+            chunk_cache_bytes: 256 << 10,
             sidecars: true,
         }
     }
@@ -44,63 +50,119 @@ pub struct WriteError {
 
 type Result<T> = std::result::Result<T, hdf5::Error>;
 
-/// A time series: a dataset of shape (frames, tail…) grown one frame at a time.
-struct Series {
+/// A time series: a dataset of shape (frames, tail…). Rows are kept in
+/// memory until a chunk's worth (one frame for per-particle data, up to 256
+/// for scalars) is ready or the file is flushed, so that a frame costs one
+/// HDF5 write per per-particle element, not one per scalar.
+struct Series<T> {
     ds: Dataset,
     tail: Vec<usize>,
+    /// Values per row.
+    row: usize,
+    /// Rows written to the dataset.
+    written: usize,
+    /// Rows held before a write.
+    batch: usize,
+    pending: Vec<T>,
 }
 
-impl Series {
-    fn create<T: H5Type>(
-        group: &Group,
-        name: &str,
-        tail: &[usize],
-        unit: Option<&str>,
-        opts: &WriteOptions,
-    ) -> Result<Series> {
+impl<T: H5Type + Copy> Series<T> {
+    /// An H5MD element `name` (a group with `value`) under `group`.
+    fn create(group: &Group, name: &str, tail: &[usize], unit: Option<&str>, opts: &WriteOptions) -> Result<Self> {
         let element = group.create_group(name)?;
-        let ds = create_growing::<T>(&element, "value", tail, opts)?;
+        let s = Series::new(&element, "value", tail, opts)?;
         if let Some(u) = unit {
-            set_str(&ds, "unit", u)?;
+            set_str(&s.ds, "unit", u)?;
         }
+        Ok(s)
+    }
+
+    /// A growing dataset `name` directly under `group`.
+    fn new(group: &Group, name: &str, tail: &[usize], opts: &WriteOptions) -> Result<Self> {
+        let row = tail.iter().product::<usize>().max(1);
+        let batch = frames_per_chunk::<T>(tail);
         Ok(Series {
-            ds,
+            ds: create_chunked::<T>(group, name, tail, batch, opts)?,
             tail: tail.to_vec(),
+            row,
+            written: 0,
+            batch,
+            pending: Vec::new(),
         })
     }
 
-    fn write<T: H5Type>(&self, frame: usize, data: &[T]) -> Result<()> {
-        let mut shape = vec![frame + 1];
+    /// Appends one row of `row` values.
+    fn push(&mut self, data: &[T]) -> Result<()> {
+        if data.len() != self.row {
+            return Err(format!("a row of {} values where {} are expected", data.len(), self.row).into());
+        }
+        self.pending.extend_from_slice(data);
+        if self.pending.len() >= self.batch * self.row {
+            self.drain()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the pending rows.
+    fn drain(&mut self) -> Result<()> {
+        let rows = self.pending.len() / self.row;
+        if rows == 0 {
+            return Ok(());
+        }
+        let (at, end) = (self.written, self.written + rows);
+        let mut shape = vec![end];
         shape.extend(&self.tail);
         self.ds.resize(shape)?;
-        write_row(&self.ds, frame, &self.tail, data)
+        let data = &self.pending[..];
+        match self.tail[..] {
+            [] => self.ds.write_slice(ArrayView1::from(data), s![at..end])?,
+            [a] => self
+                .ds
+                .write_slice(ArrayView2::from_shape((rows, a), data)?, s![at..end, ..])?,
+            [a, b] => self
+                .ds
+                .write_slice(ArrayView3::from_shape((rows, a, b), data)?, s![at..end, .., ..])?,
+            _ => unreachable!("rows have at most two trailing dimensions"),
+        }
+        self.written = end;
+        self.pending.clear();
+        Ok(())
     }
 }
 
-/// A resizable dataset of shape (0.., tail…), frame-major chunks of about
-/// 64 KiB or one frame, whichever is larger.
-fn create_growing<T: H5Type>(group: &Group, name: &str, tail: &[usize], opts: &WriteOptions) -> Result<Dataset> {
-    let row: usize = tail.iter().product::<usize>().max(1);
-    let rows_per_chunk = ((64 << 10) / (row * std::mem::size_of::<T>())).max(1);
+/// Frames per chunk of a series with rows of shape `tail`: rows of at most
+/// 16 KiB together, one at least, 256 at most (per-particle data: one frame
+/// per chunk).
+fn frames_per_chunk<T>(tail: &[usize]) -> usize {
+    let row: usize = tail.iter().product::<usize>().max(1) * std::mem::size_of::<T>();
+    ((16 << 10) / row).clamp(1, 256)
+}
+
+/// A resizable dataset of contact rows (width 1 or 2), chunks of 64 KiB
+/// (written a chunk at a time, see [`PENDING_ROWS`]).
+fn create_rows<T: H5Type>(group: &Group, name: &str, width: usize, opts: &WriteOptions) -> Result<Dataset> {
+    let tail: &[usize] = if width == 1 { &[] } else { &[width] };
+    create_chunked::<T>(group, name, tail, (64 << 10) / (width * std::mem::size_of::<T>()), opts)
+}
+
+fn create_chunked<T: H5Type>(
+    group: &Group,
+    name: &str,
+    tail: &[usize],
+    rows_per_chunk: usize,
+    opts: &WriteOptions,
+) -> Result<Dataset> {
     let mut chunk = vec![rows_per_chunk];
     chunk.extend(tail.iter().map(|&t| t.max(1)));
     let mut shape: Vec<hdf5::Extent> = vec![(0..).into()];
     shape.extend(tail.iter().map(|&t| hdf5::Extent::from(t)));
     let mut b = group.new_dataset::<T>();
     b = b.chunk(chunk);
-    if opts.compression > 0 {
+    let float = matches!(T::type_descriptor(), hdf5::types::TypeDescriptor::Float(_));
+    if opts.compression > 0 && (opts.compress_floats || !float) {
         b = b.shuffle().deflate(opts.compression);
     }
     b.shape(shape).create(name)
-}
-
-fn write_row<T: H5Type>(ds: &Dataset, row: usize, tail: &[usize], data: &[T]) -> Result<()> {
-    match tail {
-        [] => ds.write_slice(ArrayView1::from(data), s![row..row + 1]),
-        [a] => ds.write_slice(ArrayView2::from_shape((1, *a), data)?, s![row..row + 1, ..]),
-        [a, b] => ds.write_slice(ArrayView3::from_shape((1, *a, *b), data)?, s![row..row + 1, .., ..]),
-        _ => unreachable!("rows have at most two trailing dimensions"),
-    }
 }
 
 /// Appends `data` (rows of `width` values) to a ragged dataset at row `at`.
@@ -153,33 +215,47 @@ fn static_1d<T: H5Type>(group: &Group, name: &str, data: &[T], unit: Option<&str
     Ok(ds)
 }
 
+/// Contact rows kept in memory until a chunk's worth is ready: appending a
+/// frame's few hundred rows to a compressed chunk would recompress it every
+/// frame.
+const PENDING_ROWS: usize = 8192;
+
 /// The ragged layout of one kind of contact.
 struct Ragged {
     group: Group,
-    /// Index datasets: `pair` (width 2) or `disc` and `wall`.
-    first: Series,
-    count: Series,
-    recorded: Series,
+    /// Disc–wall contacts (`disc`, `wall`) rather than pairs (`pair`).
+    wall: bool,
+    first: Series<u64>,
+    count: Series<u64>,
+    recorded: Series<u8>,
+    /// Rows indexed so far, and rows on disk (the rest are pending).
     rows: usize,
+    written: usize,
+    /// Pending rows: pair (flattened) or disc indices, wall indices, the
+    /// [`layout::CONTACT_FIELDS`] and sliding.
+    index: Vec<u32>,
+    wall_index: Vec<u8>,
+    values: [Vec<f64>; 4],
+    sliding: Vec<u8>,
 }
 
 impl Ragged {
     fn create(parent: &File, name: &str, opts: &WriteOptions, wall: bool) -> Result<Ragged> {
         let group = parent.create_group(name)?;
         if wall {
-            create_growing::<u32>(&group, "disc", &[], opts)?;
-            create_growing::<u8>(&group, "wall", &[], opts)?;
+            create_rows::<u32>(&group, "disc", 1, opts)?;
+            create_rows::<u8>(&group, "wall", 1, opts)?;
         } else {
-            create_growing::<u32>(&group, "pair", &[2], opts)?;
+            create_rows::<u32>(&group, "pair", 2, opts)?;
         }
         for (field, u) in layout::CONTACT_FIELDS {
-            let ds = create_growing::<f64>(&group, field, &[], opts)?;
+            let ds = create_rows::<f64>(&group, field, 1, opts)?;
             set_str(&ds, "unit", u)?;
         }
-        create_growing::<u8>(&group, "sliding", &[], opts)?;
-        let first = Series::create::<u64>(&group, "first", &[], None, opts)?;
-        let count = Series::create::<u64>(&group, "count", &[], None, opts)?;
-        let recorded = Series::create::<u8>(&group, "recorded", &[], None, opts)?;
+        create_rows::<u8>(&group, "sliding", 1, opts)?;
+        let first = Series::create(&group, "first", &[], None, opts)?;
+        let count = Series::create(&group, "count", &[], None, opts)?;
+        let recorded = Series::create(&group, "recorded", &[], None, opts)?;
         for s in ["first", "count", "recorded"] {
             let g = group.group(s)?;
             g.link_hard(&format!("/{}", layout::STEP), "step")?;
@@ -187,55 +263,89 @@ impl Ragged {
         }
         Ok(Ragged {
             group,
+            wall,
             first,
             count,
             recorded,
             rows: 0,
+            written: 0,
+            index: Vec::new(),
+            wall_index: Vec::new(),
+            values: Default::default(),
+            sliding: Vec::new(),
         })
     }
 
-    /// Appends the contacts of `frame` (`None`: not recorded in it).
-    fn write(&mut self, frame: usize, fields: Option<ContactRows>) -> Result<Option<(u64, u64)>> {
+    /// Indexes the contacts of `frame` (`None`: not recorded in it) and
+    /// queues their rows.
+    fn write(&mut self, rows: Option<ContactRows>) -> Result<Option<(u64, u64)>> {
         let first = self.rows as u64;
-        let count = match &fields {
-            Some(rows) => {
-                let n = rows.sliding.len();
-                for (name, data, width) in &rows.indices {
-                    match data {
-                        IndexData::U32(d) => append_rows(&self.group.dataset(name)?, self.rows, *width, d)?,
-                        IndexData::U8(d) => append_rows(&self.group.dataset(name)?, self.rows, *width, d)?,
-                    }
+        let count = match &rows {
+            Some(r) => {
+                self.index.extend_from_slice(r.index);
+                self.wall_index.extend_from_slice(r.wall_index);
+                for (buffer, data) in self.values.iter_mut().zip(r.values) {
+                    buffer.extend_from_slice(data);
                 }
-                for ((field, _), data) in layout::CONTACT_FIELDS.iter().zip(rows.values) {
-                    append_rows(&self.group.dataset(field)?, self.rows, 1, data)?;
-                }
-                append_rows(&self.group.dataset("sliding")?, self.rows, 1, rows.sliding)?;
-                self.rows += n;
-                n as u64
+                self.sliding.extend_from_slice(r.sliding);
+                self.rows += r.sliding.len();
+                r.sliding.len() as u64
             }
             None => 0,
         };
-        self.first.write(frame, &[first])?;
-        self.count.write(frame, &[count])?;
-        self.recorded.write(frame, &[u8::from(fields.is_some())])?;
-        Ok(fields.map(|_| (first, count)))
+        self.first.push(&[first])?;
+        self.count.push(&[count])?;
+        self.recorded.push(&[u8::from(rows.is_some())])?;
+        if self.rows - self.written >= PENDING_ROWS {
+            self.drain()?;
+        }
+        Ok(rows.map(|_| (first, count)))
+    }
+
+    /// Writes the pending rows and index entries.
+    fn drain_all(&mut self) -> Result<()> {
+        self.drain()?;
+        self.first.drain()?;
+        self.count.drain()?;
+        self.recorded.drain()
+    }
+
+    /// Writes the pending rows.
+    fn drain(&mut self) -> Result<()> {
+        let at = self.written;
+        if self.wall {
+            append_rows(&self.group.dataset("disc")?, at, 1, &self.index)?;
+            append_rows(&self.group.dataset("wall")?, at, 1, &self.wall_index)?;
+        } else {
+            append_rows(&self.group.dataset("pair")?, at, 2, &self.index)?;
+        }
+        for ((field, _), data) in layout::CONTACT_FIELDS.iter().zip(&self.values) {
+            append_rows(&self.group.dataset(field)?, at, 1, data)?;
+        }
+        append_rows(&self.group.dataset("sliding")?, at, 1, &self.sliding)?;
+        self.written = self.rows;
+        self.index.clear();
+        self.wall_index.clear();
+        for v in &mut self.values {
+            v.clear();
+        }
+        self.sliding.clear();
+        Ok(())
     }
 }
 
-enum IndexData<'a> {
-    U32(&'a [u32]),
-    U8(&'a [u8]),
-}
-
+/// One frame's contact rows.
 struct ContactRows<'a> {
-    indices: Vec<(&'static str, IndexData<'a>, usize)>,
+    index: &'a [u32],
+    wall_index: &'a [u8],
     values: [&'a [f64]; 4],
     sliding: &'a [u8],
 }
 
 fn pair_rows(c: &Contacts) -> ContactRows<'_> {
     ContactRows {
-        indices: vec![("pair", IndexData::U32(c.pair.as_flattened()), 2)],
+        index: c.pair.as_flattened(),
+        wall_index: &[],
         values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
         sliding: &c.sliding,
     }
@@ -243,10 +353,8 @@ fn pair_rows(c: &Contacts) -> ContactRows<'_> {
 
 fn wall_rows(c: &WallContacts) -> ContactRows<'_> {
     ContactRows {
-        indices: vec![
-            ("disc", IndexData::U32(&c.disc), 1),
-            ("wall", IndexData::U8(&c.wall), 1),
-        ],
+        index: &c.disc,
+        wall_index: &c.wall,
         values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
         sliding: &c.sliding,
     }
@@ -262,17 +370,17 @@ pub struct Writer {
     discs_per_grain: usize,
     n_walls: usize,
     frames: usize,
-    step: Dataset,
-    time: Dataset,
-    disc_position: Series,
-    disc_velocity: Series,
+    step: Series<u64>,
+    time: Series<f64>,
+    disc_position: Series<f64>,
+    disc_velocity: Series<f64>,
     /// In the order of [`layout::GRAIN_SERIES`]; position and velocity are
     /// `None` when they are hard links to the discs' (N_l = 1).
-    grain_series: Vec<Option<Series>>,
-    phase: Series,
-    walls_active: Series,
-    energies: Vec<Series>,
-    contact_count: Series,
+    grain_series: Vec<Option<Series<f64>>>,
+    phase: Series<u8>,
+    walls_active: Series<u8>,
+    energies: Vec<Series<f64>>,
+    contact_count: Series<u64>,
     contacts: Ragged,
     wall_contacts: Ragged,
     /// Frames written, for the sidecars.
@@ -332,17 +440,17 @@ impl Writer {
                 .create("boundary")?
                 .write(ArrayView1::from(&[none.clone(), none][..]))?;
         }
-        let disc_position = Series::create::<f64>(&discs, "position", &[n, 2], Some(unit::LENGTH), &opts)?;
+        let disc_position = Series::<f64>::create(&discs, "position", &[n, 2], Some(unit::LENGTH), &opts)?;
         let pos = discs.group("position")?;
-        let step = create_growing::<u64>(&pos, "step", &[], &opts)?;
-        let time = create_growing::<f64>(&pos, "time", &[], &opts)?;
-        set_str(&time, "unit", unit::TIME)?;
-        set_str(&time, "origin", "preparation start")?;
+        let step = Series::<u64>::new(&pos, "step", &[], &opts)?;
+        let time = Series::<f64>::new(&pos, "time", &[], &opts)?;
+        set_str(&time.ds, "unit", unit::TIME)?;
+        set_str(&time.ds, "origin", "preparation start")?;
         let link_clock = |element: &Group| -> Result<()> {
             element.link_hard(&format!("/{}", layout::STEP), "step")?;
             element.link_hard(&format!("/{}", layout::TIME), "time")
         };
-        let disc_velocity = Series::create::<f64>(&discs, "velocity", &[n, 2], Some(unit::VELOCITY), &opts)?;
+        let disc_velocity = Series::<f64>::create(&discs, "velocity", &[n, 2], Some(unit::VELOCITY), &opts)?;
         link_clock(&discs.group("velocity")?)?;
         let id: Vec<u32> = (0..n as u32).collect();
         static_1d(&discs, "id", &id, None)?;
@@ -366,24 +474,24 @@ impl Writer {
                 continue;
             }
             let tail: Vec<usize> = if comps == 1 { vec![g] } else { vec![g, comps] };
-            let s = Series::create::<f64>(&grains, name, &tail, Some(u), &opts)?;
+            let s = Series::<f64>::create(&grains, name, &tail, Some(u), &opts)?;
             link_clock(&grains.group(name)?)?;
             grain_series.push(Some(s));
         }
 
         // Observables.
         let obs = file.create_group(layout::OBSERVABLES)?;
-        let phase = Series::create::<u8>(&obs, "phase", &[], None, &opts)?;
+        let phase = Series::<u8>::create(&obs, "phase", &[], None, &opts)?;
         link_clock(&obs.group("phase")?)?;
         set_str(&phase.ds, "values", "0 = preparation, 1 = collapse")?;
-        let walls_active = Series::create::<u8>(&obs, "walls_active", &[nw], None, &opts)?;
+        let walls_active = Series::<u8>::create(&obs, "walls_active", &[nw], None, &opts)?;
         link_clock(&obs.group("walls_active")?)?;
         let mut energies = Vec::new();
         for (name, u) in layout::ENERGY_OBSERVABLES {
-            energies.push(Series::create::<f64>(&obs, name, &[], Some(u), &opts)?);
+            energies.push(Series::<f64>::create(&obs, name, &[], Some(u), &opts)?);
             link_clock(&obs.group(name)?)?;
         }
-        let contact_count = Series::create::<u64>(&obs, "contact_count", &[], None, &opts)?;
+        let contact_count = Series::<u64>::create(&obs, "contact_count", &[], None, &opts)?;
         link_clock(&obs.group("contact_count")?)?;
 
         // Contacts (extension).
@@ -506,13 +614,10 @@ impl Writer {
 
     fn append_inner(&mut self, f: &Frame) -> Result<()> {
         self.check_shapes(f)?;
-        let k = self.frames;
-        self.step.resize([k + 1])?;
-        self.step.write_slice(ArrayView1::from(&[f.step][..]), s![k..k + 1])?;
-        self.time.resize([k + 1])?;
-        self.time.write_slice(ArrayView1::from(&[f.time][..]), s![k..k + 1])?;
-        self.disc_position.write(k, &f.disc_position)?;
-        self.disc_velocity.write(k, &f.disc_velocity)?;
+        self.step.push(&[f.step])?;
+        self.time.push(&[f.time])?;
+        self.disc_position.push(&f.disc_position)?;
+        self.disc_velocity.push(&f.disc_velocity)?;
         let grain_data: [&[f64]; 6] = [
             &f.grain_position,
             &f.grain_velocity,
@@ -521,13 +626,13 @@ impl Writer {
             &f.grain_force,
             &f.grain_torque,
         ];
-        for (series, data) in self.grain_series.iter().zip(grain_data) {
+        for (series, data) in self.grain_series.iter_mut().zip(grain_data) {
             if let Some(s) = series {
-                s.write(k, data)?;
+                s.push(data)?;
             }
         }
-        self.phase.write(k, &[f.phase])?;
-        self.walls_active.write(k, &f.walls_active)?;
+        self.phase.push(&[f.phase])?;
+        self.walls_active.push(&f.walls_active)?;
         let o = &f.observables;
         let values = [
             o.kinetic_translation,
@@ -539,12 +644,12 @@ impl Writer {
             o.dissipated_drag,
             o.dissipated_wall_removal,
         ];
-        for (s, v) in self.energies.iter().zip(values) {
-            s.write(k, &[v])?;
+        for (s, v) in self.energies.iter_mut().zip(values) {
+            s.push(&[v])?;
         }
-        self.contact_count.write(k, &[o.contacts])?;
-        let contacts = self.contacts.write(k, f.contacts.as_ref().map(pair_rows))?;
-        self.wall_contacts.write(k, f.wall_contacts.as_ref().map(wall_rows))?;
+        self.contact_count.push(&[o.contacts])?;
+        let contacts = self.contacts.write(f.contacts.as_ref().map(pair_rows))?;
+        self.wall_contacts.write(f.wall_contacts.as_ref().map(wall_rows))?;
         self.frames += 1;
         self.index.push(FrameIndex { time: f.time, contacts });
         Ok(())
@@ -557,12 +662,14 @@ impl Writer {
             for fi in &mut self.index {
                 fi.time -= preparation_duration;
             }
+            self.time.drain()?;
             let times: Vec<f64> = self.index.iter().map(|f| f.time).collect();
             if !times.is_empty() {
                 self.time
+                    .ds
                     .write_slice(ArrayView1::from(&times[..]), s![0..times.len()])?;
             }
-            set_str(&self.time, "origin", "wall removal")
+            set_str(&self.time.ds, "origin", "wall removal")
         })()
         .map_err(|e| self.error(e))
     }
@@ -675,6 +782,7 @@ impl Writer {
     /// Pushes everything written so far to disk (and the sidecars beside it).
     pub fn flush(&mut self) -> std::result::Result<(), WriteError> {
         (|| -> Result<()> {
+            self.drain_all()?;
             let run = self.file.group(layout::RUN)?;
             set_scalar(&run, "frames", self.frames as u64)?;
             self.file.flush()
@@ -687,6 +795,25 @@ impl Writer {
             })?;
         }
         Ok(())
+    }
+
+    /// Writes every pending row of every series.
+    fn drain_all(&mut self) -> Result<()> {
+        self.step.drain()?;
+        self.time.drain()?;
+        self.disc_position.drain()?;
+        self.disc_velocity.drain()?;
+        for s in self.grain_series.iter_mut().flatten() {
+            s.drain()?;
+        }
+        self.phase.drain()?;
+        self.walls_active.drain()?;
+        for s in &mut self.energies {
+            s.drain()?;
+        }
+        self.contact_count.drain()?;
+        self.contacts.drain_all()?;
+        self.wall_contacts.drain_all()
     }
 
     /// What the sidecars need to know about the frames written.

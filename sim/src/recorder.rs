@@ -103,6 +103,7 @@ impl Recorder {
         let provenance = provenance(column, prepared_from);
         let opts = WriteOptions {
             compression: settings.compression,
+            compress_floats: settings.compress_floats,
             ..WriteOptions::default()
         };
         let (sender, receiver) = sync_channel::<Message>(QUEUE);
@@ -113,8 +114,9 @@ impl Recorder {
         let thread_failed = failed.clone();
         let thread = std::thread::Builder::new()
             .name("recorder".into())
-            .spawn(
-                move || match Writer::create(&thread_path, &statics, &provenance, opts) {
+            .spawn(move || {
+                lower_priority();
+                match Writer::create(&thread_path, &statics, &provenance, opts) {
                     Ok(w) => {
                         let _ = ready_tx.send(Ok(()));
                         write_loop(w, receiver, flush, &thread_failed)
@@ -123,8 +125,8 @@ impl Recorder {
                         let _ = ready_tx.send(Err(e));
                         Ok(())
                     }
-                },
-            )
+                }
+            })
             .map_err(|e| WriteError {
                 path: path.display().to_string(),
                 message: format!("cannot start the writer thread: {e}"),
@@ -143,7 +145,7 @@ impl Recorder {
             path: path.to_path_buf(),
             sender: Some(sender),
             thread: Some(thread),
-            record: settings.preparation.clone(),
+            record: settings.phase(false),
             settings,
             phase: Phase::Preparation,
             next: 0.0,
@@ -201,10 +203,7 @@ impl Recorder {
 impl Observer for Recorder {
     fn phase_started(&mut self, phase: Phase, _settings: &PhaseSettings, world: &World) {
         self.phase = phase;
-        self.record = match phase {
-            Phase::Preparation => self.settings.preparation.clone(),
-            Phase::Collapse => self.settings.collapse.clone(),
-        };
+        self.record = self.settings.phase(phase == Phase::Collapse);
         if phase == Phase::Collapse && !self.origin_at_removal {
             // Started from a recorded preparation: no frame to move.
             self.send(Message::WallsRemoved(0.0));
@@ -266,6 +265,20 @@ impl Drop for Recorder {
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
+    }
+}
+
+/// Puts the calling (writer) thread in the idle scheduling class: it runs on
+/// cores the simulation leaves free instead of preempting a worker, which
+/// would stall every fork-join step of the force loop. Should the writer fall
+/// behind, the bounded queue blocks the simulation and frees a core for it.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: sched_setscheduler with pid 0 changes the calling thread only;
+    // the parameter struct is valid for the call.
+    unsafe {
+        let param = libc::sched_param { sched_priority: 0 };
+        let _ = libc::sched_setscheduler(0, libc::SCHED_IDLE, &param);
     }
 }
 

@@ -290,12 +290,14 @@ pub struct RecordSettings {
     /// Longest wall time between two flushes to disk (seconds): what a
     /// killed run can lose.
     pub flush_seconds: f64,
-    /// gzip level 0–9 (with shuffle); 0 stores uncompressed.
+    /// gzip level 0–9 (with shuffle) of the integer datasets (contact pairs,
+    /// flags); 0 stores everything uncompressed.
     pub compression: u8,
-    #[serde(default = "PhaseRecord::preparation")]
-    pub preparation: PhaseRecord,
-    #[serde(default = "PhaseRecord::collapse")]
-    pub collapse: PhaseRecord,
+    /// Compress the floating-point datasets too: 10–30 % smaller files, at
+    /// the writer's CPU cost (see README, "Recording").
+    pub compress_floats: bool,
+    pub preparation: PreparationRecord,
+    pub collapse: CollapseRecord,
 }
 
 impl Default for RecordSettings {
@@ -304,32 +306,71 @@ impl Default for RecordSettings {
             enabled: true,
             flush_seconds: 5.0,
             compression: 1,
-            preparation: PhaseRecord::preparation(),
-            collapse: PhaseRecord::collapse(),
+            compress_floats: false,
+            preparation: PreparationRecord::default(),
+            collapse: CollapseRecord::default(),
+        }
+    }
+}
+
+impl RecordSettings {
+    /// What `phase` records.
+    pub fn phase(&self, collapse: bool) -> PhaseRecord {
+        if collapse {
+            PhaseRecord {
+                interval: self.collapse.interval,
+                contacts: self.collapse.contacts,
+            }
+        } else {
+            PhaseRecord {
+                interval: self.preparation.interval,
+                contacts: self.preparation.contacts,
+            }
         }
     }
 }
 
 /// What one phase records: a frame at t = 0, every `interval` of phase
-/// time, and at the phase's end.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+/// time, and at the phase's end; its contacts when `contacts`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhaseRecord {
+    pub interval: f64,
+    pub contacts: bool,
+}
+
+/// `[record.preparation]`: a frame every unit of time, no contacts (the
+/// prepared state is always stored whole, as the `prepared` checkpoint).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PreparationRecord {
     /// Time between frames (time); 0 records only the first and last.
     pub interval: f64,
     /// Record every contact (pairs, forces, overlaps, springs) in each frame.
     pub contacts: bool,
 }
 
-impl PhaseRecord {
-    fn preparation() -> Self {
-        PhaseRecord {
+impl Default for PreparationRecord {
+    fn default() -> Self {
+        PreparationRecord {
             interval: 1.0,
             contacts: false,
         }
     }
-    fn collapse() -> Self {
-        PhaseRecord {
+}
+
+/// `[record.collapse]`: a frame every 0.1, contacts included.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollapseRecord {
+    /// Time between frames (time); 0 records only the first and last.
+    pub interval: f64,
+    /// Record every contact (pairs, forces, overlaps, springs) in each frame.
+    pub contacts: bool,
+}
+
+impl Default for CollapseRecord {
+    fn default() -> Self {
+        CollapseRecord {
             interval: 0.1,
             contacts: true,
         }

@@ -50,10 +50,30 @@ impl World {
         (g.vx[gi] - g.omega[gi] * b * s, g.vy[gi] + g.omega[gi] * b * c)
     }
 
+    /// Velocities of every disc at the current state, interleaved (vx, vy).
+    pub fn disc_velocities_now(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(2 * self.discs.len());
+        if self.rod_path() {
+            for k in 0..self.discs.len() {
+                let (vx, vy) = self.disc_velocity(k);
+                v.extend([vx, vy]);
+            }
+        } else {
+            let g = &self.grains;
+            v.extend(g.vx.iter().zip(&g.vy).flat_map(|(a, b)| [*a, *b]));
+        }
+        v
+    }
+
     /// The contacts (δ > 0) at the current state with their forces as the
     /// next force evaluation would give them at the current velocities, and
     /// their tangential springs.
     pub fn contact_records(&self) -> (Contacts, WallContacts) {
+        self.contact_records_with(&self.disc_velocities_now())
+    }
+
+    /// [`World::contact_records`] with the disc velocities given (interleaved).
+    fn contact_records_with(&self, v: &[f64]) -> (Contacts, WallContacts) {
         let (x, y) = self.disc_positions();
         let r = &self.discs.radius;
         let mut c = Contacts::default();
@@ -66,8 +86,7 @@ impl World {
                 continue;
             }
             let (nx, ny) = (dx / dist, dy / dist);
-            let (vi, vj) = (self.disc_velocity(i), self.disc_velocity(j));
-            let approach = -((vi.0 - vj.0) * nx + (vi.1 - vj.1) * ny);
+            let approach = -((v[2 * i] - v[2 * j]) * nx + (v[2 * i + 1] - v[2 * j + 1]) * ny);
             let (fnorm, ftan, sliding) = evaluate(self, overlap, approach, spring);
             c.pair.push([i as u32, j as u32]);
             c.normal_force.push(fnorm);
@@ -83,8 +102,7 @@ impl World {
                 if overlap <= 0.0 {
                     continue;
                 }
-                let v = self.disc_velocity(i);
-                let approach = -(v.0 * wall.normal[0] + v.1 * wall.normal[1]);
+                let approach = -(v[2 * i] * wall.normal[0] + v[2 * i + 1] * wall.normal[1]);
                 let spring = self.wall_xi[i][k];
                 let (fnorm, ftan, sliding) = evaluate(self, overlap, approach, spring);
                 w.disc.push(i as u32);
@@ -192,22 +210,28 @@ impl World {
 pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
     let g = &world.grains;
     let (x, y) = world.disc_positions();
-    let nd = world.discs.len();
-    let mut disc_position = Vec::with_capacity(2 * nd);
-    let mut disc_velocity = Vec::with_capacity(2 * nd);
-    for k in 0..nd {
-        disc_position.extend([x[k], y[k]]);
-        let (vx, vy) = world.disc_velocity(k);
-        disc_velocity.extend([vx, vy]);
-    }
+    let disc_position: Vec<f64> = x.iter().zip(y).flat_map(|(a, b)| [*a, *b]).collect();
+    let disc_velocity = world.disc_velocities_now();
     let pairs = |a: &[f64], b: &[f64]| a.iter().zip(b).flat_map(|(a, b)| [*a, *b]).collect::<Vec<f64>>();
     let kinetic = world.measure_kinetic();
     let d = world.dissipated;
-    let (c, w) = if contacts {
-        let (c, w) = world.contact_records();
-        (Some(c), Some(w))
+    let (c, w, elastic, count) = if contacts {
+        let (c, w) = world.contact_records_with(&disc_velocity);
+        // Elastic energy and contact count from the records, in one pass.
+        let s = world.settings();
+        let kt = s.contact.tangential_stiffness;
+        let energy = |overlap: &[f64], spring: &[f64]| -> f64 {
+            overlap
+                .iter()
+                .zip(spring)
+                .map(|(&o, &x)| s.law.energy(o) + 0.5 * kt * x * x)
+                .sum()
+        };
+        let elastic = energy(&c.overlap, &c.tangential_spring) + energy(&w.overlap, &w.tangential_spring);
+        let count = (c.len() + w.len()) as u64;
+        (Some(c), Some(w), elastic, count)
     } else {
-        (None, None)
+        (None, None, world.elastic_energy(), world.contact_count() as u64)
     };
     Frame {
         step: world.steps,
@@ -226,12 +250,12 @@ pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
             kinetic_translation: kinetic.kinetic_translation,
             kinetic_rotation: kinetic.kinetic_rotation,
             potential_gravity: world.gravitational_energy(),
-            potential_elastic: world.elastic_energy(),
+            potential_elastic: elastic,
             dissipated_damping: d.normal_damping,
             dissipated_friction: d.friction,
             dissipated_drag: d.drag,
             dissipated_wall_removal: d.wall_removal,
-            contacts: world.contact_count() as u64,
+            contacts: count,
         },
         contacts: c,
         wall_contacts: w,

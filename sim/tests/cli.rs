@@ -84,7 +84,10 @@ fn numerical_failure_exits_one_and_closes_the_recording_as_failed() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("numerical failure at step") && err.contains("status failed"), "{err}");
+    assert!(
+        err.contains("numerical failure at step") && err.contains("status failed"),
+        "{err}"
+    );
     // The recording is closed with the failure and the failing state; no final-state CSV.
     let recording = schemas::Recording::open(&out).unwrap();
     match &recording.status {

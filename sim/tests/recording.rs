@@ -1,0 +1,355 @@
+//! The recorder end to end: a recorded run read back exactly, its energy
+//! budget, a collapse restarted from a recorded preparation, a killed and
+//! an interrupted run, and the file opened by h5py and ParaView.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use schemas::{Frame, Recording, Status};
+use sim::World;
+use sim::column::{Column, Observer, Phase, PhaseOutcome};
+use sim::scene::{PhaseSettings, Scene};
+use sim::snapshot::frame_of;
+
+/// 60 discs, fixed 2-unit preparation, frames every 0.5 (preparation) and
+/// 0.25 (collapse), contacts in both phases.
+const SCENE: &str = "seed = 2\n[column]\ngrains = 60\nhalf_width = 2.5\n[preparation]\nduration = 2.0\n\
+    [record.preparation]\ninterval = 0.5\ncontacts = true\n[record.collapse]\ninterval = 0.25\ncontacts = true\n";
+const LINEAR: &str = "contact.law=\"linear\"";
+
+fn workdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sim-recording-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn scene_file(dir: &Path) -> PathBuf {
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, SCENE).unwrap();
+    path
+}
+
+fn sim(scene: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sim"));
+    c.args(["run"])
+        .arg(scene)
+        .arg("-o")
+        .arg(out)
+        .args(["--quiet", "--threads", "1"]);
+    for e in extra {
+        c.args(["--set", e]);
+    }
+    c
+}
+
+fn run_ok(mut c: Command) -> Output {
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// H0 as `sim` printed it.
+fn printed_h0(o: &Output) -> f64 {
+    let err = String::from_utf8_lossy(&o.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("prepared: H0 = "))
+        .expect("H0 printed");
+    line["prepared: H0 = ".len()..]
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+/// Frames of the engine state at given (step, phase), taken in process.
+struct Capture {
+    wanted: HashMap<(u64, u8), ()>,
+    contacts: bool,
+    frames: HashMap<(u64, u8), Frame>,
+    phase: u8,
+}
+
+impl Capture {
+    fn take(&mut self, t: f64, world: &World) {
+        if self.wanted.contains_key(&(world.steps, self.phase)) {
+            let f = frame_of(world, self.phase, t, self.contacts);
+            self.frames.insert((world.steps, self.phase), f);
+        }
+    }
+}
+
+impl Observer for Capture {
+    fn phase_started(&mut self, phase: Phase, _: &PhaseSettings, world: &World) {
+        self.phase = u8::from(phase == Phase::Collapse);
+        self.take(0.0, world);
+    }
+    fn stepped(&mut self, _: Phase, t: f64, world: &World) {
+        self.take(t, world);
+    }
+    fn phase_ended(&mut self, _: Phase, outcome: &PhaseOutcome, world: &World) {
+        self.take(outcome.duration, world);
+    }
+}
+
+#[test]
+fn recorded_frames_equal_the_engine_state_exactly() {
+    let dir = workdir("exact");
+    let scene = scene_file(&dir);
+    let out = dir.join("run.h5");
+    let o = run_ok(sim(&scene, &out, &[LINEAR]));
+    let rec = Recording::open(&out).unwrap();
+    assert_eq!(rec.status, Status::Completed);
+    assert!((rec.summary.initial_height.unwrap() - printed_h0(&o)).abs() < 1e-4);
+
+    // The same run in process (the engine is deterministic), capturing frames at the recorded steps.
+    let mut column = Column::new(Scene::load(&scene, &[LINEAR.into(), "run.threads=1".into()]).unwrap()).unwrap();
+    column.world.set_work_tracking(true);
+    let mut capture = Capture {
+        wanted: (0..rec.frames()).map(|k| ((rec.steps[k], rec.phases[k]), ())).collect(),
+        contacts: true,
+        frames: HashMap::new(),
+        phase: 0,
+    };
+    let outcome = column.run(&mut capture).unwrap();
+    let preparation = outcome.preparation.unwrap().duration;
+    let mut compared = 0;
+    for k in 0..rec.frames() {
+        let mut expected = capture.frames[&(rec.steps[k], rec.phases[k])].clone();
+        if expected.phase == 0 {
+            expected.time -= preparation; // the file's origin is at wall removal
+        }
+        assert_eq!(rec.frame(k, true).unwrap(), expected, "frame {k}");
+        compared += 1;
+    }
+    assert!(compared > 40, "{compared} frames");
+    let last = rec.frame(rec.frames() - 1, false).unwrap();
+    assert!((rec.summary.runout.unwrap() - sim::column::runout(&column.world)).abs() == 0.0);
+    assert_eq!(last.disc_position[0], column.world.disc_positions().0[0]);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn energy_budget_closes_in_the_recorded_file() {
+    let dir = workdir("budget");
+    let scene = scene_file(&dir);
+    let out = dir.join("run.h5");
+    // The study's law (wca) at its default time step.
+    run_ok(sim(&scene, &out, &[]));
+    let rec = Recording::open(&out).unwrap();
+    let obs = rec.observables().unwrap();
+    let e0 = obs[0].budget();
+    let worst = obs.iter().map(|o| (o.budget() - e0).abs()).fold(0.0, f64::max);
+    let last = obs.last().unwrap();
+    let dissipated =
+        last.dissipated_damping + last.dissipated_friction + last.dissipated_drag + last.dissipated_wall_removal;
+    eprintln!(
+        "budget: worst closure {worst:.3e} = {:.3} % of the {dissipated:.3e} dissipated over {} frames",
+        100.0 * worst / dissipated,
+        obs.len()
+    );
+    assert!(
+        dissipated > 0.5 * (e0 - last.potential_gravity),
+        "most energy is dissipated"
+    );
+    assert!(worst < 5e-3 * dissipated);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
+    let dir = workdir("restart");
+    let scene = scene_file(&dir);
+    let (one_go, restarted) = (dir.join("one-go.h5"), dir.join("restarted.h5"));
+    run_ok(sim(&scene, &one_go, &[LINEAR]));
+    let mut c = sim(&scene, &restarted, &[LINEAR]);
+    c.arg("--from").arg(&one_go);
+    run_ok(c);
+    let (a, b) = (Recording::open(&one_go).unwrap(), Recording::open(&restarted).unwrap());
+    assert!(
+        b.provenance
+            .prepared_from
+            .as_deref()
+            .unwrap()
+            .contains("one-go.h5 (checkpoint prepared)")
+    );
+    let collapse: Vec<usize> = (0..a.frames()).filter(|&k| a.phases[k] == 1).collect();
+    assert_eq!(b.frames(), collapse.len());
+    for (kb, &ka) in collapse.iter().enumerate() {
+        assert_eq!(
+            b.frame(kb, true).unwrap(),
+            a.frame(ka, true).unwrap(),
+            "collapse frame {kb}"
+        );
+    }
+    assert_eq!(a.summary.runout, b.summary.runout);
+    assert_eq!(a.summary.initial_height, b.summary.initial_height);
+
+    // From a chosen preparation frame (recorded with contacts): the run goes on from there.
+    let k = (0..a.frames())
+        .find(|&k| a.phases[k] == 0 && a.times[k] < -1.0)
+        .unwrap();
+    let mut c = sim(&scene, &dir.join("from-frame.h5"), &[LINEAR]);
+    c.arg("--from").arg(&one_go).args(["--frame", &k.to_string()]);
+    run_ok(c);
+    // A collapse frame is refused, with a message.
+    let last = a.frames() - 1;
+    let mut c = sim(&scene, &dir.join("bad.h5"), &[LINEAR]);
+    c.arg("--from").arg(&one_go).args(["--frame", &last.to_string()]);
+    let o = c.output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is a collapse frame"));
+    // Other grains are refused, naming the key.
+    let mut c = sim(&scene, &dir.join("bad.h5"), &[LINEAR, "column.grains=61"]);
+    c.arg("--from").arg(&one_go);
+    let o = c.output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("column.grains = 61"));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// Starts a wca run of 150 discs that records often and flushes every
+/// 0.2 s, and waits until its file has existed for `at_least` (the writer
+/// holds HDF5's file lock: the file cannot be opened while the run goes on).
+fn start_long_run(dir: &Path, at_least: Duration) -> (std::process::Child, PathBuf) {
+    let scene = scene_file(dir);
+    let out = dir.join("run.h5");
+    let child = sim(
+        &scene,
+        &out,
+        &[
+            "record.flush_seconds=0.2",
+            "record.collapse.interval=0.05",
+            "column.grains=150",
+            "column.half_width=4.0",
+        ],
+    )
+    .stdout(std::process::Stdio::null())
+    .stderr(std::process::Stdio::null())
+    .spawn()
+    .unwrap();
+    let start = Instant::now();
+    while !out.exists() {
+        assert!(start.elapsed() < Duration::from_secs(60), "no file after a minute");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(at_least);
+    (child, out)
+}
+
+#[test]
+fn after_sigkill_every_flushed_frame_reads_back() {
+    let dir = workdir("kill");
+    let (mut child, out) = start_long_run(&dir, Duration::from_millis(2000));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before it could be killed"
+    );
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let rec = Recording::open(&out).unwrap();
+    assert_eq!(rec.status, Status::Running, "a killed run keeps its 'running' status");
+    assert!(rec.frames() >= 2);
+    for k in 0..rec.frames() {
+        let f = rec.frame(k, true).unwrap();
+        assert!(f.disc_position.iter().all(|v| v.is_finite()), "frame {k}");
+    }
+    eprintln!("killed run: {} frames read back", rec.frames());
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn sigint_closes_the_file_as_interrupted() {
+    let dir = workdir("int");
+    let (mut child, out) = start_long_run(&dir, Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before it could be interrupted"
+    );
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let rec = Recording::open(&out).unwrap();
+    assert_eq!(rec.status, Status::Interrupted);
+    let last = rec.frame(rec.frames() - 1, true).unwrap();
+    assert!(last.disc_position.iter().all(|v| v.is_finite()));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// The Python of the project's virtual environment (tests/setup.sh makes it).
+fn python() -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/venv/bin/python");
+    assert!(
+        p.exists(),
+        "{} missing: run `bash tests/setup.sh` (it installs h5py)",
+        p.display()
+    );
+    p
+}
+
+fn script(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/python").join(name)
+}
+
+#[test]
+fn h5py_and_paraview_read_the_recording() {
+    let dir = workdir("interop");
+    let scene = scene_file(&dir);
+    let out = dir.join("run.h5");
+    let o = run_ok(sim(&scene, &out, &[LINEAR]));
+    let h0 = printed_h0(&o);
+    let rec = Recording::open(&out).unwrap();
+    let (n, g) = (rec.statics.discs(), rec.statics.grains());
+
+    let py = Command::new(python())
+        .arg(script("check_h5py.py"))
+        .arg(&out)
+        .args([n.to_string(), g.to_string(), h0.to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        py.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&py.stdout),
+        String::from_utf8_lossy(&py.stderr)
+    );
+
+    // ParaView merges the two frames at t = 0 (end of preparation, start of collapse).
+    let mut times = rec.times.clone();
+    times.dedup();
+    let k = rec.frames() - 1;
+    let f = rec.frame(k, true).unwrap();
+    let contacts = f.contacts.unwrap().len();
+    let absolute = std::fs::canonicalize(&out).unwrap();
+    let pv = Command::new("pvpython")
+        .arg("--force-offscreen-rendering")
+        .arg(script("check_paraview.py"))
+        .arg(&absolute)
+        .args([
+            n.to_string(),
+            times.len().to_string(),
+            format!("{:e}", rec.statics.radius[0]),
+            (times.len() - 1).to_string(),
+            contacts.to_string(),
+            format!("{:e}", f.disc_position[0]),
+        ])
+        .output()
+        .expect("pvpython (Debian's python3-paraview, installed by tests/setup.sh)");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&pv.stdout),
+        String::from_utf8_lossy(&pv.stderr)
+    );
+    assert!(
+        pv.status.success() && text.matches("check_paraview: ").count() == 2,
+        "{text}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
