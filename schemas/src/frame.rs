@@ -106,16 +106,43 @@ pub struct Observables {
 }
 
 impl Observables {
+    /// The energies in the order of [`crate::layout::ENERGY_OBSERVABLES`].
+    pub fn energies(&self) -> [f64; 8] {
+        [
+            self.kinetic_translation,
+            self.kinetic_rotation,
+            self.potential_gravity,
+            self.potential_elastic,
+            self.dissipated_damping,
+            self.dissipated_friction,
+            self.dissipated_drag,
+            self.dissipated_wall_removal,
+        ]
+    }
+
+    /// The inverse of [`Observables::energies`].
+    pub fn from_energies(e: [f64; 8], contacts: u64) -> Observables {
+        Observables {
+            kinetic_translation: e[0],
+            kinetic_rotation: e[1],
+            potential_gravity: e[2],
+            potential_elastic: e[3],
+            dissipated_damping: e[4],
+            dissipated_friction: e[5],
+            dissipated_drag: e[6],
+            dissipated_wall_removal: e[7],
+            contacts,
+        }
+    }
+
     /// Kinetic + potential + dissipated: constant up to the integrator's error.
     pub fn budget(&self) -> f64 {
-        self.kinetic_translation
-            + self.kinetic_rotation
-            + self.potential_gravity
-            + self.potential_elastic
-            + self.dissipated_damping
-            + self.dissipated_friction
-            + self.dissipated_drag
-            + self.dissipated_wall_removal
+        self.energies().iter().sum()
+    }
+
+    /// Work dissipated since the start of the run.
+    pub fn dissipated(&self) -> f64 {
+        self.dissipated_damping + self.dissipated_friction + self.dissipated_drag + self.dissipated_wall_removal
     }
 }
 

@@ -482,7 +482,7 @@ impl Recording {
             grain_force: gs("force", 2)?,
             grain_torque: gs("torque", 1)?,
             walls_active: self.row(&format!("{}/walls_active/value", layout::OBSERVABLES), k, nw)?,
-            observables: observables_from(energies, contacts),
+            observables: Observables::from_energies(energies, contacts),
             contacts: if with_contacts && self.has_contacts(k) {
                 Some(self.contacts(k)?)
             } else {
@@ -563,7 +563,7 @@ impl Recording {
                 for (v, c) in e.iter_mut().zip(&columns) {
                     *v = c[k];
                 }
-                observables_from(e, counts[k])
+                Observables::from_energies(e, counts[k])
             })
             .collect())
     }
@@ -629,7 +629,7 @@ impl Recording {
             grain_force: v("grain_force", 2 * g)?,
             grain_torque: v("grain_torque", g)?,
             walls_active: self.read_all(&format!("{base}/walls_active"), Some(nw))?,
-            observables: observables_from(energies, attr(&group, "contact_count").unwrap_or(0)),
+            observables: Observables::from_energies(energies, attr(&group, "contact_count").unwrap_or(0)),
             contacts: Some(contacts),
             wall_contacts: Some(wall_contacts),
         })
@@ -650,19 +650,5 @@ impl Recording {
                 })
                 .collect(),
         }
-    }
-}
-
-fn observables_from(e: [f64; 8], contacts: u64) -> Observables {
-    Observables {
-        kinetic_translation: e[0],
-        kinetic_rotation: e[1],
-        potential_gravity: e[2],
-        potential_elastic: e[3],
-        dissipated_damping: e[4],
-        dissipated_friction: e[5],
-        dissipated_drag: e[6],
-        dissipated_wall_removal: e[7],
-        contacts,
     }
 }

@@ -634,17 +634,7 @@ impl Writer {
         self.phase.push(&[f.phase])?;
         self.walls_active.push(&f.walls_active)?;
         let o = &f.observables;
-        let values = [
-            o.kinetic_translation,
-            o.kinetic_rotation,
-            o.potential_gravity,
-            o.potential_elastic,
-            o.dissipated_damping,
-            o.dissipated_friction,
-            o.dissipated_drag,
-            o.dissipated_wall_removal,
-        ];
-        for (s, v) in self.energies.iter_mut().zip(values) {
+        for (s, v) in self.energies.iter_mut().zip(o.energies()) {
             s.push(&[v])?;
         }
         self.contact_count.push(&[o.contacts])?;
@@ -716,17 +706,7 @@ impl Writer {
         static_1d(&g, "grain_torque", &f.grain_torque, Some(unit::TORQUE))?;
         static_1d(&g, "walls_active", &f.walls_active, None)?;
         let o = &f.observables;
-        let energies = [
-            o.kinetic_translation,
-            o.kinetic_rotation,
-            o.potential_gravity,
-            o.potential_elastic,
-            o.dissipated_damping,
-            o.dissipated_friction,
-            o.dissipated_drag,
-            o.dissipated_wall_removal,
-        ];
-        for ((name, _), v) in layout::ENERGY_OBSERVABLES.iter().zip(energies) {
+        for ((name, _), v) in layout::ENERGY_OBSERVABLES.iter().zip(o.energies()) {
             set_scalar(&g, name, v)?;
         }
         set_scalar(&g, "contact_count", o.contacts)?;

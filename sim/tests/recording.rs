@@ -144,8 +144,7 @@ fn energy_budget_closes_in_the_recorded_file() {
     let e0 = obs[0].budget();
     let worst = obs.iter().map(|o| (o.budget() - e0).abs()).fold(0.0, f64::max);
     let last = obs.last().unwrap();
-    let dissipated =
-        last.dissipated_damping + last.dissipated_friction + last.dissipated_drag + last.dissipated_wall_removal;
+    let dissipated = last.dissipated();
     eprintln!(
         "budget: worst closure {worst:.3e} = {:.3} % of the {dissipated:.3e} dissipated over {} frames",
         100.0 * worst / dissipated,
