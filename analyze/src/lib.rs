@@ -1,3 +1,12 @@
-//! The analyzer of recorded runs (runout, profiles, failure plane,
-//! detachment, rod order, fits, figures). It reads files only through the
-//! `schemas` reader; both are being built on top of the recorder.
+//! The analyzer of recorded runs: the study's measurements (runout, final
+//! height, robust fronts), the energy budget, tables (text, CSV, JSON) and
+//! figures. It reads files only through the `schemas` reader.
+
+pub mod energy;
+pub mod plot;
+pub mod summary;
+pub mod table;
+
+/// Mean disc diameter of the study (L), the unit of the default bin width
+/// and gap of the robust front.
+pub const MEAN_DIAMETER: f64 = 0.6;

@@ -1,0 +1,132 @@
+//! `analyze`: measurements and figures from recorded runs.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use schemas::Recording;
+
+use analyze::summary::{self, FrontOptions};
+use analyze::table::Table;
+
+/// Measurements of recorded granular column collapses.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Where a table goes besides the terminal.
+#[derive(clap::Args)]
+struct TableOutput {
+    /// Also write the table as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<PathBuf>,
+    /// Also write the table as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// N, R0, H0, a, runout (raw, R∞/R0, (R∞−R0)/R0), robust fronts, H∞, time to rest, energy closure.
+    Summary {
+        /// Recorded runs (HDF5).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Bin width of the robust front (length; one mean diameter by default).
+        #[arg(long, default_value_t = analyze::MEAN_DIAMETER)]
+        front_bin: f64,
+        /// Empty width that ends the deposit for the robust front (length; two mean diameters by default).
+        #[arg(long, default_value_t = 2.0 * analyze::MEAN_DIAMETER)]
+        front_gap: f64,
+        #[command(flatten)]
+        out: TableOutput,
+    },
+    /// Kinetic, potential and dissipated energy against time, and the budget's closure.
+    Energy {
+        /// A recorded run (HDF5).
+        file: PathBuf,
+        /// Figure of the energies against time (.png or .svg).
+        #[arg(long, value_name = "FILE.png|FILE.svg")]
+        plot: Option<PathBuf>,
+        #[command(flatten)]
+        out: TableOutput,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse().command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn emit(table: &Table, out: &TableOutput, print: bool) -> anyhow::Result<()> {
+    if print {
+        println!("{}", table.text());
+    }
+    for (path, json) in [(&out.csv, false), (&out.json, true)] {
+        if let Some(p) = path {
+            table
+                .write(p, json)
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Summary {
+            files,
+            front_bin,
+            front_gap,
+            out,
+        } => {
+            anyhow::ensure!(
+                front_bin > 0.0 && front_gap > 0.0,
+                "--front-bin and --front-gap must be > 0"
+            );
+            let opts = FrontOptions {
+                bin: front_bin,
+                gap: front_gap,
+            };
+            let mut rows = Vec::new();
+            for f in &files {
+                let rec = Recording::open(f)?;
+                rows.push(summary::summarize(&rec, opts)?);
+            }
+            emit(&summary::table(&rows), &out, true)
+        }
+        Command::Energy { file, plot, out } => {
+            let rec = Recording::open(&file)?;
+            let (table, closure) = analyze::energy::table(&rec)?;
+            emit(&table, &out, out.csv.is_none() && out.json.is_none())?;
+            println!(
+                "budget closure: largest |E + W − E0| = {:.4e}, {:.4} % of the {:.4e} dissipated ({} frames)",
+                closure.worst,
+                100.0 * closure.relative,
+                closure.dissipated,
+                rec.frames()
+            );
+            if let Some(p) = plot {
+                let title = format!("energy budget of {}", file.display());
+                analyze::plot::line_chart(
+                    &p,
+                    &title,
+                    "t (T)",
+                    "energy (M L² T⁻²)",
+                    &analyze::energy::curves(&rec)?,
+                )?;
+                eprintln!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,202 @@
+//! The study's measurements of one run (MODEL.md §5.4), from its final
+//! frame: runout R∞ as the study defines it (farthest disc edge from the
+//! column centre x = 0), raw and normalised, a robust front on each side,
+//! the final height H∞, the time to rest and the energy budget's closure.
+
+use schemas::{ReadError, Recording, Status};
+
+use crate::energy;
+use crate::table::{Cell, Table};
+
+/// How the robust front is found: discs are binned by centre on bins of
+/// width `bin` from x = 0 outward; the deposit ends where `gap` or more of
+/// empty width follows its last occupied bin, so a lone grain thrown off
+/// beyond such a gap does not count.
+#[derive(Clone, Copy, Debug)]
+pub struct FrontOptions {
+    /// Bin width (L); one mean diameter by default.
+    pub bin: f64,
+    /// Empty width that ends the deposit (L); two mean diameters by default
+    /// (one empty bin happens inside a loose single layer).
+    pub gap: f64,
+}
+
+impl Default for FrontOptions {
+    fn default() -> Self {
+        FrontOptions {
+            bin: crate::MEAN_DIAMETER,
+            gap: 2.0 * crate::MEAN_DIAMETER,
+        }
+    }
+}
+
+/// One run's numbers (lengths in L, times in T).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub file: String,
+    pub status: String,
+    pub grains: usize,
+    pub discs_per_grain: u32,
+    pub half_width: f64,
+    pub initial_height: f64,
+    pub aspect_ratio: f64,
+    /// R∞: max |x_k| + r_k of the final frame.
+    pub runout: f64,
+    /// Robust fronts, as distances from x = 0, left and right.
+    pub front_left: f64,
+    pub front_right: f64,
+    /// H∞: max y_k + r_k of the final frame.
+    pub final_height: f64,
+    /// Collapse time of the final frame.
+    pub rest_time: f64,
+    pub collapse_stop: String,
+    /// Budget closure relative to the energy dissipated.
+    pub energy_closure: f64,
+}
+
+/// The outer edge of the deposit on one side (`sign` = +1 right, −1 left):
+/// see [`FrontOptions`]. Inputs are disc centres (x, y) and radii.
+pub fn front(x: &[f64], r: &[f64], sign: f64, opts: FrontOptions) -> f64 {
+    let side: Vec<(f64, f64)> = x
+        .iter()
+        .zip(r)
+        .map(|(&x, &r)| (sign * x, r))
+        .filter(|&(d, _)| d >= 0.0)
+        .collect();
+    if side.is_empty() {
+        return 0.0;
+    }
+    let far = side.iter().map(|p| p.0).fold(0.0, f64::max);
+    let bins = (far / opts.bin) as usize + 1;
+    let mut occupied = vec![false; bins];
+    for &(d, _) in &side {
+        occupied[((d / opts.bin) as usize).min(bins - 1)] = true;
+    }
+    let gap_bins = (opts.gap / opts.bin).ceil().max(1.0) as usize;
+    let (mut last, mut empty) = (0, 0);
+    for (k, &o) in occupied.iter().enumerate() {
+        if o {
+            last = k;
+            empty = 0;
+        } else {
+            empty += 1;
+            if empty >= gap_bins {
+                break;
+            }
+        }
+    }
+    let limit = (last + 1) as f64 * opts.bin;
+    side.iter()
+        .filter(|&&(d, _)| d < limit)
+        .map(|&(d, r)| d + r)
+        .fold(0.0, f64::max)
+}
+
+/// The summary of a recording, from its final frame.
+pub fn summarize(rec: &Recording, opts: FrontOptions) -> Result<Summary, ReadError> {
+    let last = rec.frames().checked_sub(1).ok_or_else(|| ReadError::Invalid {
+        path: rec.path().display().to_string(),
+        message: "the file holds no frame".into(),
+    })?;
+    let f = rec.frame(last, false)?;
+    let r = &rec.statics.radius;
+    let x: Vec<f64> = f.disc_position.iter().step_by(2).copied().collect();
+    let y: Vec<f64> = f.disc_position.iter().skip(1).step_by(2).copied().collect();
+    let runout = x.iter().zip(r).map(|(x, r)| x.abs() + r).fold(f64::MIN, f64::max);
+    let final_height = y.iter().zip(r).map(|(y, r)| y + r).fold(f64::MIN, f64::max);
+    let r0 = rec.provenance.half_width;
+    let h0 = rec.summary.initial_height.unwrap_or(f64::NAN);
+    let obs = rec.observables()?;
+    let status = match &rec.status {
+        Status::Running => "running (killed?)".to_string(),
+        s => s.text(),
+    };
+    Ok(Summary {
+        file: rec.path().display().to_string(),
+        status,
+        grains: rec.statics.grains(),
+        discs_per_grain: rec.statics.discs_per_grain,
+        half_width: r0,
+        initial_height: h0,
+        aspect_ratio: h0 / r0,
+        runout,
+        front_left: front(&x, r, -1.0, opts),
+        front_right: front(&x, r, 1.0, opts),
+        final_height,
+        rest_time: if f.phase == 1 { f.time } else { f64::NAN },
+        collapse_stop: rec.summary.collapse_stop.clone().unwrap_or_default(),
+        energy_closure: energy::closure(&obs).relative,
+    })
+}
+
+/// Summaries as a table, one row per run.
+pub fn table(summaries: &[Summary]) -> Table {
+    let mut t = Table::new(&[
+        ("file", ""),
+        ("status", ""),
+        ("N", ""),
+        ("N_l", ""),
+        ("R0", "L"),
+        ("H0", "L"),
+        ("a", ""),
+        ("R_inf", "L"),
+        ("R_inf/R0", ""),
+        ("(R_inf-R0)/R0", ""),
+        ("front_left", "L"),
+        ("front_right", "L"),
+        ("front/R0", ""),
+        ("H_inf", "L"),
+        ("H_inf/R0", ""),
+        ("H_inf/H0", ""),
+        ("rest_time", "T"),
+        ("collapse_stop", ""),
+        ("energy_closure", ""),
+    ]);
+    for s in summaries {
+        let front = s.front_left.max(s.front_right);
+        t.rows.push(vec![
+            Cell::Text(s.file.clone()),
+            Cell::Text(s.status.clone()),
+            Cell::Integer(s.grains as i64),
+            Cell::Integer(s.discs_per_grain as i64),
+            Cell::Number(s.half_width),
+            Cell::Number(s.initial_height),
+            Cell::Number(s.aspect_ratio),
+            Cell::Number(s.runout),
+            Cell::Number(s.runout / s.half_width),
+            Cell::Number((s.runout - s.half_width) / s.half_width),
+            Cell::Number(s.front_left),
+            Cell::Number(s.front_right),
+            Cell::Number(front / s.half_width),
+            Cell::Number(s.final_height),
+            Cell::Number(s.final_height / s.half_width),
+            Cell::Number(s.final_height / s.initial_height),
+            Cell::Number(s.rest_time),
+            Cell::Text(s.collapse_stop.clone()),
+            Cell::Number(s.energy_closure),
+        ]);
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn front_ignores_a_grain_beyond_a_gap() {
+        // A contiguous deposit to x = 5.9 (+ r = 0.3), and one grain at 9.
+        let mut x: Vec<f64> = (0..30).map(|k| 0.2 * k as f64).collect();
+        let mut r = vec![0.3; 30];
+        x.push(9.0);
+        r.push(0.3);
+        let f = front(&x, &r, 1.0, FrontOptions::default());
+        assert!((f - (5.8 + 0.3)).abs() < 1e-12, "{f}");
+        // Nothing on the left but the disc at x = 0.
+        assert!((front(&x, &r, -1.0, FrontOptions::default()) - 0.3).abs() < 1e-12);
+        // A gap narrower than the threshold does not end the deposit.
+        let x2 = [0.0, 0.5, 1.0, 1.5, 1.9];
+        let f = front(&x2, &[0.25; 5], 1.0, FrontOptions { bin: 0.6, gap: 1.2 });
+        assert!((f - 2.15).abs() < 1e-12, "{f}");
+    }
+}

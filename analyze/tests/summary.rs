@@ -1,0 +1,129 @@
+//! The summary on a synthetic file with known answers, and end to end on a
+//! small recorded collapse.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use analyze::summary::{FrontOptions, summarize};
+use schemas::*;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("analyze-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A deposit of 20 touching discs (r = 0.3) on the floor from x = −6 to
+/// 5.4, a second layer over the middle ten, and a lone disc at x = 12.
+fn synthetic() -> (StaticData, Frame) {
+    let mut x: Vec<(f64, f64)> = (0..20).map(|k| (-6.0 + 0.6 * k as f64, 0.3)).collect();
+    x.extend((0..10).map(|k| (-3.0 + 0.6 * k as f64, 0.8)));
+    x.push((12.0, 0.3));
+    let n = x.len();
+    let st = StaticData {
+        discs_per_grain: 1,
+        radius: vec![0.3; n],
+        disc_mass: vec![0.9; n],
+        grain: (0..n as u32).collect(),
+        body_offset: vec![0.0; n],
+        grain_mass: vec![0.9; n],
+        grain_inertia: vec![0.03; n],
+        walls: vec![WallInfo {
+            name: "floor".into(),
+            normal: [0.0, 1.0],
+            offset: 0.0,
+        }],
+    };
+    let pos: Vec<f64> = x.iter().flat_map(|&(a, b)| [a, b]).collect();
+    let f = Frame {
+        step: 10,
+        time: 5.0,
+        phase: 1,
+        disc_position: pos.clone(),
+        disc_velocity: vec![0.0; 2 * n],
+        grain_position: pos,
+        grain_velocity: vec![0.0; 2 * n],
+        grain_orientation: vec![0.0; n],
+        grain_angular_velocity: vec![0.0; n],
+        grain_force: vec![0.0; 2 * n],
+        grain_torque: vec![0.0; n],
+        walls_active: vec![1],
+        observables: Observables::default(),
+        contacts: None,
+        wall_contacts: None,
+    };
+    (st, f)
+}
+
+#[test]
+fn synthetic_deposit_gives_its_runout_front_and_height() {
+    let (st, f) = synthetic();
+    let path = dir("synthetic").join("run.h5");
+    let prov = Provenance {
+        half_width: 2.0,
+        ..Provenance::default()
+    };
+    let mut w = Writer::create(&path, &st, &prov, WriteOptions::default()).unwrap();
+    let mut first = f.clone();
+    first.time = 0.0;
+    first.observables.potential_gravity = 10.0;
+    w.append(&first).unwrap();
+    let mut last = f;
+    last.observables.potential_gravity = 4.0;
+    last.observables.dissipated_friction = 6.0 - 1e-3;
+    w.append(&last).unwrap();
+    w.write_summary(&RunSummary {
+        initial_height: Some(8.0),
+        ..RunSummary::default()
+    })
+    .unwrap();
+    w.finish(&Status::Completed).unwrap();
+
+    let s = summarize(&Recording::open(&path).unwrap(), FrontOptions::default()).unwrap();
+    assert_eq!(s.runout, 12.3, "the farthest disc edge, lone grain included");
+    assert!((s.front_right - 5.7).abs() < 1e-12, "right front {}", s.front_right);
+    assert!((s.front_left - 6.3).abs() < 1e-12, "left front {}", s.front_left);
+    assert!((s.final_height - 1.1).abs() < 1e-12);
+    assert_eq!(s.aspect_ratio, 4.0);
+    assert_eq!(s.rest_time, 5.0);
+    // Budget: 10 → 4 + 5.999 dissipated: closure 1e-3 of 5.999.
+    assert!((s.energy_closure - 1e-3 / 5.999).abs() < 1e-12, "{}", s.energy_closure);
+}
+
+#[test]
+fn a_recorded_collapse_summarises_within_physical_bounds() {
+    let d = dir("e2e");
+    let path = d.join("run.h5");
+    let text = "seed = 4\n[column]\ngrains = 60\nhalf_width = 2.5\n[contact]\nlaw = \"linear\"\n\
+                [preparation]\nduration = 2.0\n";
+    let scene = sim::scene::Scene::parse(text, "e2e", &["run.threads=1".into()]).unwrap();
+    let mut column = sim::column::Column::new(scene).unwrap();
+    column.world.set_work_tracking(true);
+    let mut r = sim::recorder::Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
+    let outcome = column.run(&mut r).unwrap();
+    let summary = RunSummary {
+        initial_height: Some(outcome.initial_height),
+        runout: Some(outcome.runout),
+        final_height: Some(outcome.final_height),
+        ..RunSummary::default()
+    };
+    r.finish(Status::Completed, &column.world, summary).unwrap();
+
+    let s = summarize(&Recording::open(&path).unwrap(), FrontOptions::default()).unwrap();
+    assert_eq!(s.runout, outcome.runout, "same definition as the engine's");
+    assert_eq!(s.final_height, outcome.final_height);
+    assert!(s.runout > s.half_width, "the column spread beyond its walls");
+    assert!(s.front_left.max(s.front_right) <= s.runout && s.front_left > 0.0 && s.front_right > 0.0);
+    assert!(s.final_height < s.initial_height, "the column got lower");
+    assert!(s.energy_closure < 0.02, "closure {}", s.energy_closure);
+    eprintln!(
+        "e2e: R∞/R0 = {:.3}, fronts {:.3} / {:.3}, H∞/H0 = {:.3}, closure {:.2e}",
+        s.runout / s.half_width,
+        s.front_left,
+        s.front_right,
+        s.final_height / s.initial_height,
+        s.energy_closure
+    );
+    std::fs::remove_dir_all(d).ok();
+}
