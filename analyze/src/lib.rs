@@ -4,6 +4,7 @@
 
 pub mod energy;
 pub mod plot;
+pub mod profile;
 pub mod summary;
 pub mod table;
 

@@ -44,6 +44,28 @@ enum Command {
         #[command(flatten)]
         out: TableOutput,
     },
+    /// Free-surface profiles h(x, t) of the collapse (first and last frames always included).
+    Profile {
+        /// A recorded run (HDF5).
+        file: PathBuf,
+        /// Profile the frames nearest these collapse times (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        times: Vec<f64>,
+        /// Profile a frame every this much collapse time.
+        #[arg(long)]
+        every: Option<f64>,
+        /// Bin width along x (length; one mean diameter by default).
+        #[arg(long, default_value_t = analyze::MEAN_DIAMETER)]
+        bin: f64,
+        /// Average each occupied bin with this many occupied bins on each side (0: none).
+        #[arg(long, default_value_t = 0)]
+        smooth: usize,
+        /// Figure overlaying the profiles (.png or .svg).
+        #[arg(long, value_name = "FILE.png|FILE.svg")]
+        plot: Option<PathBuf>,
+        #[command(flatten)]
+        out: TableOutput,
+    },
     /// Kinetic, potential and dissipated energy against time, and the budget's closure.
     Energy {
         /// A recorded run (HDF5).
@@ -103,6 +125,42 @@ fn run(command: Command) -> anyhow::Result<()> {
                 rows.push(summary::summarize(&rec, opts)?);
             }
             emit(&summary::table(&rows), &out, true)
+        }
+        Command::Profile {
+            file,
+            times,
+            every,
+            bin,
+            smooth,
+            plot,
+            out,
+        } => {
+            anyhow::ensure!(bin > 0.0, "--bin must be > 0, not {bin}");
+            let rec = Recording::open(&file)?;
+            let frames = analyze::profile::choose_frames(&rec, &times, every);
+            anyhow::ensure!(!frames.is_empty(), "{}: no collapse frame recorded", file.display());
+            let profiles = analyze::profile::profiles(&rec, &frames, bin, smooth)?;
+            emit(
+                &analyze::profile::table(&profiles),
+                &out,
+                out.csv.is_none() && out.json.is_none(),
+            )?;
+            println!(
+                "{} profiles on {} bins of {bin} (times {})",
+                profiles.len(),
+                profiles[0].x.len(),
+                profiles
+                    .iter()
+                    .map(|p| format!("{:.3}", p.time))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            if let Some(p) = plot {
+                let title = format!("free surface of {}", file.display());
+                analyze::plot::line_chart(&p, &title, "x (L)", "h (L)", &analyze::profile::curves(&profiles))?;
+                eprintln!("wrote {}", p.display());
+            }
+            Ok(())
         }
         Command::Energy { file, plot, out } => {
             let rec = Recording::open(&file)?;
