@@ -3,6 +3,7 @@
 //! figures. It reads files only through the `schemas` reader.
 
 pub mod energy;
+pub mod fit;
 pub mod plot;
 pub mod profile;
 pub mod summary;

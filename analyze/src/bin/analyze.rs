@@ -66,6 +66,18 @@ enum Command {
         #[command(flatten)]
         out: TableOutput,
     },
+    /// Runout against a on log–log axes: exponent p ± standard error, prefactor, R², residual
+    /// spread and number of runs, per grain shape N_l.
+    Fit {
+        /// Recorded runs (HDF5), or one table written by `analyze summary --csv`.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Which runout to fit.
+        #[arg(long, value_enum, default_value_t = analyze::fit::Runout::Excess)]
+        runout: analyze::fit::Runout,
+        #[command(flatten)]
+        out: TableOutput,
+    },
     /// Kinetic, potential and dissipated energy against time, and the budget's closure.
     Energy {
         /// A recorded run (HDF5).
@@ -161,6 +173,58 @@ fn run(command: Command) -> anyhow::Result<()> {
                 eprintln!("wrote {}", p.display());
             }
             Ok(())
+        }
+        Command::Fit { inputs, runout, out } => {
+            use analyze::fit::{Point, by_grain_shape, points_from_csv};
+            use analyze::table::{Cell, Table};
+            let points: Vec<Point> = if inputs.len() == 1 && inputs[0].extension().is_some_and(|e| e == "csv") {
+                let text = std::fs::read_to_string(&inputs[0])
+                    .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", inputs[0].display()))?;
+                points_from_csv(&text, runout).map_err(|e| anyhow::anyhow!("{}: {e}", inputs[0].display()))?
+            } else {
+                let mut points = Vec::new();
+                for f in &inputs {
+                    let s = summary::summarize(&Recording::open(f)?, FrontOptions::default())?;
+                    let r0 = s.half_width;
+                    let y = match runout {
+                        analyze::fit::Runout::Ratio => s.runout / r0,
+                        analyze::fit::Runout::Excess => (s.runout - r0) / r0,
+                        analyze::fit::Runout::Front => s.front_left.max(s.front_right) / r0,
+                    };
+                    points.push(Point {
+                        discs_per_grain: s.discs_per_grain,
+                        aspect_ratio: s.aspect_ratio,
+                        runout: y,
+                    });
+                }
+                points
+            };
+            let mut t = Table::new(&[
+                ("N_l", ""),
+                ("runout", ""),
+                ("p", ""),
+                ("p_se", ""),
+                ("prefactor", ""),
+                ("prefactor_se", ""),
+                ("R2", ""),
+                ("residual_sd", ""),
+                ("runs", ""),
+            ]);
+            for (nl, fit) in by_grain_shape(&points) {
+                let f = fit.map_err(|e| anyhow::anyhow!("N_l = {nl}: {e}"))?;
+                t.rows.push(vec![
+                    Cell::Integer(nl as i64),
+                    Cell::Text(runout.column().into()),
+                    Cell::Number(f.exponent),
+                    Cell::Number(f.exponent_se),
+                    Cell::Number(f.prefactor),
+                    Cell::Number(f.prefactor_se),
+                    Cell::Number(f.r_squared),
+                    Cell::Number(f.residual_sd),
+                    Cell::Integer(f.runs as i64),
+                ]);
+            }
+            emit(&t, &out, true)
         }
         Command::Energy { file, plot, out } => {
             let rec = Recording::open(&file)?;
