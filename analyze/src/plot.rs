@@ -116,3 +116,103 @@ where
     root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     Ok(())
 }
+
+/// A log–log figure of runs (points, one colour per group) and their
+/// fitted power laws (lines over each group's range of a), to `path`.
+pub fn power_law_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    groups: &[(String, Vec<(f64, f64)>, Option<(f64, f64)>)],
+) -> anyhow::Result<()> {
+    register_font();
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    match path.extension().and_then(|e| e.to_str()).unwrap_or("") {
+        "png" => draw_log(
+            BitMapBackend::new(path, (900, 700)).into_drawing_area(),
+            title,
+            y_label,
+            groups,
+        ),
+        "svg" => draw_log(
+            SVGBackend::new(path, (900, 700)).into_drawing_area(),
+            title,
+            y_label,
+            groups,
+        ),
+        other => anyhow::bail!("{}: figure type {other:?} unknown: use .png or .svg", path.display()),
+    }
+}
+
+/// `groups`: (legend, points (a, y), fit (prefactor c, exponent p)).
+fn draw_log<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    y_label: &str,
+    groups: &[(String, Vec<(f64, f64)>, Option<(f64, f64)>)],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("{e}");
+    root.fill(&WHITE).map_err(err)?;
+    let pts = groups
+        .iter()
+        .flat_map(|g| g.1.iter())
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0);
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if x0 > x1 {
+        (x0, x1, y0, y1) = (0.1, 10.0, 0.1, 10.0);
+    }
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0 / 1.3..x1 * 1.3).log_scale(), (y0 / 1.3..y1 * 1.3).log_scale())
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("a = H0/R0")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    for (k, (name, points, fit)) in groups.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
+            .map_err(err)?
+            .label(name.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        if let Some((c, p)) = *fit {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(lo, hi), q| (lo.min(q.0), hi.max(q.0)));
+            let line: Vec<(f64, f64)> = (0..=50)
+                .map(|i| {
+                    let a = lo * (hi / lo).powf(i as f64 / 50.0);
+                    (a, c * a.powf(p))
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(line, color.stroke_width(2)))
+                .map_err(err)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}

@@ -75,6 +75,9 @@ enum Command {
         /// Which runout to fit.
         #[arg(long, value_enum, default_value_t = analyze::fit::Runout::Excess)]
         runout: analyze::fit::Runout,
+        /// Log–log figure of the runs and the fitted lines, exponents in the legend (.png or .svg).
+        #[arg(long, value_name = "FILE.png|FILE.svg")]
+        plot: Option<PathBuf>,
         #[command(flatten)]
         out: TableOutput,
     },
@@ -174,7 +177,12 @@ fn run(command: Command) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Fit { inputs, runout, out } => {
+        Command::Fit {
+            inputs,
+            runout,
+            plot,
+            out,
+        } => {
             use analyze::fit::{Point, by_grain_shape, points_from_csv};
             use analyze::table::{Cell, Table};
             let points: Vec<Point> = if inputs.len() == 1 && inputs[0].extension().is_some_and(|e| e == "csv") {
@@ -210,8 +218,19 @@ fn run(command: Command) -> anyhow::Result<()> {
                 ("residual_sd", ""),
                 ("runs", ""),
             ]);
+            let mut groups = Vec::new();
             for (nl, fit) in by_grain_shape(&points) {
                 let f = fit.map_err(|e| anyhow::anyhow!("N_l = {nl}: {e}"))?;
+                let shown: Vec<(f64, f64)> = points
+                    .iter()
+                    .filter(|p| p.discs_per_grain == nl)
+                    .map(|p| (p.aspect_ratio, p.runout))
+                    .collect();
+                groups.push((
+                    format!("N_l = {nl}: p = {:.3} ± {:.3}", f.exponent, f.exponent_se),
+                    shown,
+                    Some((f.prefactor, f.exponent)),
+                ));
                 t.rows.push(vec![
                     Cell::Integer(nl as i64),
                     Cell::Text(runout.column().into()),
@@ -224,7 +243,12 @@ fn run(command: Command) -> anyhow::Result<()> {
                     Cell::Integer(f.runs as i64),
                 ]);
             }
-            emit(&t, &out, true)
+            emit(&t, &out, true)?;
+            if let Some(p) = plot {
+                analyze::plot::power_law_chart(&p, "runout against aspect ratio", runout.column(), &groups)?;
+                eprintln!("wrote {}", p.display());
+            }
+            Ok(())
         }
         Command::Energy { file, plot, out } => {
             let rec = Recording::open(&file)?;
