@@ -117,14 +117,13 @@ where
     Ok(())
 }
 
+/// A group of runs in a power-law figure: legend, points (a, y), and the
+/// fitted (prefactor c, exponent p) if any.
+pub type PowerLawGroup = (String, Vec<(f64, f64)>, Option<(f64, f64)>);
+
 /// A log–log figure of runs (points, one colour per group) and their
 /// fitted power laws (lines over each group's range of a), to `path`.
-pub fn power_law_chart(
-    path: &Path,
-    title: &str,
-    y_label: &str,
-    groups: &[(String, Vec<(f64, f64)>, Option<(f64, f64)>)],
-) -> anyhow::Result<()> {
+pub fn power_law_chart(path: &Path, title: &str, y_label: &str, groups: &[PowerLawGroup]) -> anyhow::Result<()> {
     register_font();
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
@@ -151,7 +150,7 @@ fn draw_log<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
     y_label: &str,
-    groups: &[(String, Vec<(f64, f64)>, Option<(f64, f64)>)],
+    groups: &[PowerLawGroup],
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
