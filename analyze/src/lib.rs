@@ -6,6 +6,7 @@ pub mod energy;
 pub mod fit;
 pub mod plot;
 pub mod profile;
+pub mod snapshot;
 pub mod summary;
 pub mod table;
 

@@ -127,3 +127,24 @@ fn a_recorded_collapse_summarises_within_physical_bounds() {
     );
     std::fs::remove_dir_all(d).ok();
 }
+
+#[test]
+fn snapshot_draws_every_disc_to_scale() {
+    let (st, f) = synthetic();
+    let d = dir("snapshot");
+    let path = d.join("run.h5");
+    let mut w = Writer::create(&path, &st, &Provenance::default(), WriteOptions::default()).unwrap();
+    w.append(&f).unwrap();
+    w.finish(&Status::Completed).unwrap();
+    let rec = Recording::open(&path).unwrap();
+    let (span, height) = analyze::snapshot::extent(&rec, &[0]).unwrap();
+    assert!((span - 1.02 * 12.3).abs() < 1e-12 && (height - 1.05 * 1.1).abs() < 1e-12);
+    let svg = d.join("snap.svg");
+    analyze::snapshot::draw(&rec, 0, &svg, analyze::snapshot::Colour::Speed, span, height).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    // Each disc is a filled circle and its outline, of radius r·(1200 px / 2·span).
+    assert_eq!(text.matches("<circle").count(), 2 * st.discs());
+    let r_px = (0.3 * 1200.0 / (2.0 * span)) as i32;
+    assert!(text.contains(&format!("r=\"{r_px}\"")), "radius {r_px} px");
+    std::fs::remove_dir_all(d).ok();
+}

@@ -81,6 +81,23 @@ enum Command {
         #[command(flatten)]
         out: TableOutput,
     },
+    /// A picture of the grains (discs to scale, rods as rods) at a time, or a numbered series.
+    Snapshot {
+        /// A recorded run (HDF5).
+        file: PathBuf,
+        /// The frame nearest this time (time since wall removal; preparation times are ≤ 0).
+        #[arg(long, allow_hyphen_values = true)]
+        time: Option<f64>,
+        /// A numbered series: the collapse frames nearest every this much time.
+        #[arg(long, conflicts_with = "time")]
+        every: Option<f64>,
+        /// Colour by speed or by grain.
+        #[arg(long, value_enum, default_value_t = analyze::snapshot::Colour::Speed)]
+        colour: analyze::snapshot::Colour,
+        /// Picture (.png or .svg); a series is numbered NAME-0000.png, NAME-0001.png, …
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Kinetic, potential and dissipated energy against time, and the budget's closure.
     Energy {
         /// A recorded run (HDF5).
@@ -247,6 +264,57 @@ fn run(command: Command) -> anyhow::Result<()> {
             if let Some(p) = plot {
                 analyze::plot::power_law_chart(&p, "runout against aspect ratio", runout.column(), &groups)?;
                 eprintln!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+        Command::Snapshot {
+            file,
+            time,
+            every,
+            colour,
+            output,
+        } => {
+            let rec = Recording::open(&file)?;
+            anyhow::ensure!(rec.frames() > 0, "{}: no frame recorded", file.display());
+            let frames: Vec<usize> = match every {
+                Some(dt) => {
+                    anyhow::ensure!(dt > 0.0, "--every must be > 0, not {dt}");
+                    analyze::profile::choose_frames(&rec, &[], Some(dt))
+                }
+                None => {
+                    let t = time.unwrap_or(f64::INFINITY);
+                    let k = (0..rec.frames())
+                        .min_by(|&a, &b| {
+                            let d = |k: usize| {
+                                if t.is_finite() {
+                                    (rec.times[k] - t).abs()
+                                } else {
+                                    -(k as f64)
+                                }
+                            };
+                            d(a).total_cmp(&d(b))
+                        })
+                        .expect("frames exist");
+                    vec![k]
+                }
+            };
+            let (span, height) = analyze::snapshot::extent(&rec, &frames)?;
+            for (n, &k) in frames.iter().enumerate() {
+                let path = if every.is_some() {
+                    let stem = output
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    let ext = output
+                        .extension()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    output.with_file_name(format!("{stem}-{n:04}.{ext}"))
+                } else {
+                    output.clone()
+                };
+                analyze::snapshot::draw(&rec, k, &path, colour, span, height)?;
+                eprintln!("wrote {} (frame {k}, t = {:.3})", path.display(), rec.times[k]);
             }
             Ok(())
         }
