@@ -71,6 +71,5 @@ pub const CONTACT_FIELDS: [(&str, &str); 4] = [
     ("tangential_spring", unit::LENGTH),
 ];
 
-/// Scene settings that decide what is recorded, for messages.
+/// The scene setting that records contacts, for messages.
 pub const RECORD_CONTACTS_SETTING: &str = "record.<phase>.contacts";
-pub const RECORD_INTERVAL_SETTING: &str = "record.<phase>.interval";

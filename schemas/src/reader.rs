@@ -503,7 +503,7 @@ impl Recording {
             what: what.to_string(),
             frame: k,
             time: self.times[k],
-            setting: format!("record.{phase}.contacts"),
+            setting: layout::RECORD_CONTACTS_SETTING.replace("<phase>", phase),
         }
     }
 
