@@ -28,14 +28,20 @@ pub fn write_final_state(path: &Path, world: &World) -> std::io::Result<()> {
         let header: Vec<&str> = schemas::FINAL_STATE_COLUMNS.iter().map(|(name, _)| *name).collect();
         writeln!(f, "{}", header.join(","))?;
         let (x, y) = world.disc_positions();
-        let (vx, vy) = world.disc_velocities();
+        let v = world.disc_velocities_now();
         let d = &world.discs;
         for k in 0..d.len() {
             let g = d.grain[k] as usize;
             writeln!(
                 f,
                 "{k},{g},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}",
-                x[k], y[k], d.radius[k], vx[k], vy[k], world.grains.theta[g], world.grains.omega[g]
+                x[k],
+                y[k],
+                d.radius[k],
+                v[2 * k],
+                v[2 * k + 1],
+                world.grains.theta[g],
+                world.grains.omega[g]
             )?;
         }
         Ok(())

@@ -269,15 +269,6 @@ impl World {
         }
     }
 
-    /// Disc velocities.
-    pub fn disc_velocities(&self) -> (&[f64], &[f64]) {
-        if self.rod_path {
-            (&self.discs.vx, &self.discs.vy)
-        } else {
-            (&self.grains.vx, &self.grains.vy)
-        }
-    }
-
     fn any_wall(&self) -> bool {
         self.walls.iter().any(|w| w.active)
     }
