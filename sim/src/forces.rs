@@ -4,6 +4,7 @@
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
+use crate::batch::{BATCH, LaneForces, Lanes, add_totals, compute_fastest};
 use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::ElasticLaw;
 use crate::neighbour::NeighbourList;
@@ -19,16 +20,18 @@ pub struct PairForce {
     pub torque_j: f64,
 }
 
-/// Read-only disc state for the force loop.
-#[derive(Clone, Copy)]
-pub struct DiscView<'a> {
-    pub x: &'a [f64],
-    pub y: &'a [f64],
-    pub vx: &'a [f64],
-    pub vy: &'a [f64],
-    /// Angular velocity of the disc (its grain's ω).
-    pub omega: &'a [f64],
-    pub radius: &'a [f64],
+/// The state of one disc as the pair loop reads it, packed so that a
+/// neighbour's data is one cache line: position, velocity (v½ during a
+/// step), angular velocity (its grain's ω) and radius.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct DiscState {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub omega: f64,
+    pub radius: f64,
 }
 
 /// What a pass over contacts found: whether some overlap reached the law's
@@ -50,115 +53,109 @@ impl ContactTotals {
     }
 }
 
-/// Force of the listed pair (i, j) with spring `spring`, or `None` (and
-/// the spring forgotten, its energy dissipated) when the discs do not
-/// overlap. Sets `totals.exceeded` when the overlap reaches the law's limit.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
-    d: &DiscView,
-    i: usize,
-    j: usize,
-    spring: &mut f64,
-    totals: &mut ContactTotals,
-) -> Option<PairForce> {
-    let dx = d.x[i] - d.x[j];
-    let dy = d.y[i] - d.y[j];
-    let dist2 = dx * dx + dy * dy;
-    let (ri, rj) = (d.radius[i], d.radius[j]);
-    let reach = ri + rj;
-    if dist2 >= reach * reach {
-        if FRICTION {
-            if WORK {
-                totals.work.friction += 0.5 * params.tangential_stiffness * *spring * *spring;
-            }
-            *spring = 0.0;
-        }
-        return None;
-    }
-    let dist = dist2.sqrt();
-    let inv = 1.0 / dist;
-    let (nx, ny) = (dx * inv, dy * inv);
-    let overlap = reach - dist;
-    // A NaN here comes with NaN velocities, caught by the energy check.
-    totals.exceeded |= overlap >= law.overlap_limit(ri, rj);
-    let ai = ri - 0.5 * overlap;
-    let aj = rj - 0.5 * overlap;
-    let dvx = d.vx[i] - d.vx[j];
-    let dvy = d.vy[i] - d.vy[j];
-    let approach = -(dvx * nx + dvy * ny);
-    let vt = dvy * nx - dvx * ny - (ai * d.omega[i] + aj * d.omega[j]);
-    let (f, _) = resolve::<L, FRICTION, WORK>(law, params, overlap, approach, vt, spring, dt, &mut totals.work);
-    Some(PairForce {
-        fx: f.normal * nx - f.tangential * ny,
-        fy: f.normal * ny + f.tangential * nx,
-        torque_i: -ai * f.tangential,
-        torque_j: -aj * f.tangential,
-    })
-}
-
-/// Computes the forces of pairs `pairs` (with their springs `xi`) into `out`.
+/// Computes the forces of pairs `pairs` (with their springs `xi`) into
+/// `out`, in batches of [`BATCH`] lanes; the checks and dissipation are
+/// summed per batch, in pair order.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
-    d: &DiscView,
+    state: &[DiscState],
     pairs: &[[u32; 2]],
     xi: &mut [f64],
     out: &mut [PairForce],
 ) -> ContactTotals {
     let mut totals = ContactTotals::default();
-    for ((p, spring), o) in pairs.iter().zip(xi.iter_mut()).zip(out.iter_mut()) {
-        let (i, j) = (p[0] as usize, p[1] as usize);
-        *o = pair_force::<L, FRICTION, WORK>(law, params, dt, d, i, j, spring, &mut totals).unwrap_or_default();
+    let mut lanes = Lanes::default();
+    let mut forces = LaneForces::default();
+    for ((p, x), o) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)).zip(out.chunks_mut(BATCH)) {
+        lanes.gather(state, p, x);
+        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
+        for (k, o) in o.iter_mut().enumerate() {
+            *o = PairForce {
+                fx: forces.fx[k],
+                fy: forces.fy[k],
+                torque_i: forces.torque_i[k],
+                torque_j: forces.torque_j[k],
+            };
+        }
+        if FRICTION {
+            x.copy_from_slice(&lanes.xi[..x.len()]);
+        }
+        add_totals::<WORK>(&forces, p.len(), &mut totals);
     }
     totals
 }
 
-/// Per-disc sums of pair forces and torques (scratch of the serial path).
-#[derive(Clone, Debug, Default)]
-pub struct PairSums {
-    pub fx: Vec<f64>,
-    pub fy: Vec<f64>,
-    pub torque: Vec<f64>,
+/// Pair forces on a disc from pairs (k, d) in which it is second, summed
+/// while the serial pass walks the discs before it (scratch of that pass;
+/// all zero between passes).
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+pub struct PendingSum {
+    pub fx: f64,
+    pub fy: f64,
+    pub torque: f64,
 }
 
-/// Serial path: computes every pair's force once and adds it to both discs
-/// in pair order. Each disc then receives its terms in the same order as
-/// [`gather_pairs`] sums them (pairs where it is second come first in the
-/// list), so both paths give the same bits; skipped non-contacts would only
-/// have added +0.
+impl PendingSum {
+    /// The sum as (fx, fy, torque), leaving zeros behind.
+    #[inline(always)]
+    pub fn take(&mut self) -> (f64, f64, f64) {
+        let s = std::mem::take(self);
+        (s.fx, s.fy, s.torque)
+    }
+}
+
+/// Serial pass over the list in batches of [`BATCH`] pairs: each pair's
+/// force is added to the pending sums of both its discs in list order, so
+/// each disc receives its terms in the order [`gather_pairs`] sums them;
+/// the checks are summed per batch and per `chunk` pairs as the parallel
+/// pass sums them. Both paths give the same bits (non-contacts add zeros,
+/// which leave every sum as it is).
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn scatter_pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn pair_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
-    d: &DiscView,
-    pairs: &[[u32; 2]],
-    xi: &mut [f64],
-    sums: &mut PairSums,
+    state: &[DiscState],
+    list: &mut NeighbourList,
+    pending: &mut [PendingSum],
+    chunk: usize,
 ) -> ContactTotals {
-    let n = d.radius.len();
-    for v in [&mut sums.fx, &mut sums.fy, &mut sums.torque] {
-        v.clear();
-        v.resize(n, 0.0);
-    }
-    let (sx, sy, st) = (&mut sums.fx[..n], &mut sums.fy[..n], &mut sums.torque[..n]);
+    let n = state.len();
+    let (pairs, _, xi) = list.pairs_and_springs();
+    assert!(pending.len() == n && xi.len() == pairs.len());
+    assert!(chunk % BATCH == 0);
     let mut totals = ContactTotals::default();
-    for (p, spring) in pairs.iter().zip(xi.iter_mut()) {
-        let (i, j) = (p[0] as usize, p[1] as usize);
-        if let Some(f) = pair_force::<L, FRICTION, WORK>(law, params, dt, d, i, j, spring, &mut totals) {
-            sx[i] += f.fx;
-            sy[i] += f.fy;
-            st[i] += f.torque_i;
-            sx[j] -= f.fx;
-            sy[j] -= f.fy;
-            st[j] += f.torque_j;
+    let mut chunk_totals = ContactTotals::default();
+    let mut lanes = Lanes::default();
+    let mut forces = LaneForces::default();
+    for (b, (p, x)) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)).enumerate() {
+        lanes.gather(state, p, x);
+        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
+        for (k, pair) in p.iter().enumerate() {
+            let (i, j) = (pair[0] as usize, pair[1] as usize);
+            let a = &mut pending[i];
+            a.fx += forces.fx[k];
+            a.fy += forces.fy[k];
+            a.torque += forces.torque_i[k];
+            let q = &mut pending[j];
+            q.fx -= forces.fx[k];
+            q.fy -= forces.fy[k];
+            q.torque += forces.torque_j[k];
+        }
+        if FRICTION {
+            x.copy_from_slice(&lanes.xi[..x.len()]);
+        }
+        add_totals::<WORK>(&forces, p.len(), &mut chunk_totals);
+        let end = b * BATCH + p.len();
+        if end % chunk == 0 || end == pairs.len() {
+            totals = totals.merge(chunk_totals);
+            chunk_totals = ContactTotals::default();
         }
     }
     totals

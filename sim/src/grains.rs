@@ -164,9 +164,6 @@ pub struct Discs {
     /// Derived state (filled only when the scene holds rods).
     pub x: Vec<f64>,
     pub y: Vec<f64>,
-    pub vx: Vec<f64>,
-    pub vy: Vec<f64>,
-    pub omega: Vec<f64>,
     /// Contact force and torque about the disc centre (rods only).
     pub fx: Vec<f64>,
     pub fy: Vec<f64>,

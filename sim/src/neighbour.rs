@@ -161,14 +161,24 @@ impl NeighbourList {
                     let reach_a = a.radius + self.skin;
                     let runs = [s + 1..same_row_end, above.clone().unwrap_or(0..0)];
                     for run in runs {
-                        for b in &self.sorted[run] {
+                        // Branch-free: every candidate is written at the end
+                        // of the found pairs, which then grow only when it
+                        // is kept (about half are, at random: a branch on it
+                        // would be mispredicted half the time).
+                        let candidates = &self.sorted[run];
+                        let base = self.found.len();
+                        self.found.resize(base + candidates.len(), [0, 0]);
+                        let out = &mut self.found[base..];
+                        let mut kept = 0;
+                        for (slot, b) in candidates.iter().enumerate() {
                             let dx = a.x - b.x;
                             let dy = a.y - b.y;
                             let range = reach_a + b.radius;
-                            if a.grain != b.grain && dx * dx + dy * dy < range * range {
-                                self.found.push([a.index.min(b.index), a.index.max(b.index)]);
-                            }
+                            let keep = (a.grain != b.grain) & (dx * dx + dy * dy < range * range);
+                            out[kept.min(slot)] = [a.index.min(b.index), a.index.max(b.index)];
+                            kept += usize::from(keep);
                         }
+                        self.found.truncate(base + kept);
                     }
                 }
             }
@@ -237,6 +247,12 @@ impl NeighbourList {
         self.ref_x.extend_from_slice(x);
         self.ref_y.clear();
         self.ref_y.extend_from_slice(y);
+    }
+
+    /// The pairs, where each disc's own pairs start (disc d's are
+    /// `start[d]..start[d + 1]`) and the springs, for a pass that updates them.
+    pub fn pairs_and_springs(&mut self) -> (&[[u32; 2]], &[u32], &mut [f64]) {
+        (&self.pairs, &self.start, &mut self.xi)
     }
 
     /// Pairs (d, j) of disc d: a contiguous range of the list.

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
 use crate::forces::{
-    ContactTotals, DiscView, PairForce, PairSums, gather_pairs, pair_forces, scatter_pair_forces, wall_forces,
+    ContactTotals, DiscState, PairForce, PendingSum, gather_pairs, pair_forces, pair_pass, wall_forces,
 };
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, first_kick, second_kick};
@@ -139,8 +139,10 @@ pub struct World {
     coefficients: Vec<Coefficients>,
     pub(crate) list: NeighbourList,
     pair_out: Vec<PairForce>,
-    /// Serial path: pair forces summed per disc as they are computed.
-    pair_sums: PairSums,
+    /// Packed disc state the pair loop reads (v½ during a step).
+    state: Vec<DiscState>,
+    /// Scratch of the serial pass (see [`pair_pass`]).
+    pending: Vec<PendingSum>,
     pair_checks: Vec<ContactTotals>,
     disc_checks: Vec<ContactTotals>,
     grain_totals: Vec<GrainTotals>,
@@ -170,7 +172,8 @@ impl World {
             coefficients: Vec::new(),
             list: NeighbourList::new(settings.skin),
             pair_out: Vec::new(),
-            pair_sums: PairSums::default(),
+            state: vec![DiscState::default(); n_discs],
+            pending: vec![PendingSum::default(); n_discs],
             pair_checks: Vec::new(),
             disc_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
@@ -203,9 +206,6 @@ impl World {
         for v in [
             &mut self.discs.x,
             &mut self.discs.y,
-            &mut self.discs.vx,
-            &mut self.discs.vy,
-            &mut self.discs.omega,
             &mut self.discs.fx,
             &mut self.discs.fy,
             &mut self.discs.torque,
@@ -213,9 +213,7 @@ impl World {
             v.clear();
             v.resize(n, 0.0);
         }
-        if on {
-            self.derive_discs();
-        }
+        self.refresh_state();
     }
 
     pub fn rod_path(&self) -> bool {
@@ -311,6 +309,7 @@ impl World {
         let dt = self.settings.dt;
         // dt = 0 in the force pass: springs are evaluated, not advanced.
         self.settings.dt = 0.0;
+        self.refresh_state();
         match self.settings.law {
             Law::Wca(l) => self.forces_impl::<_, true, true, false, false>(l),
             Law::Linear(l) => self.forces_impl::<_, true, true, false, false>(l),
@@ -368,9 +367,11 @@ impl World {
             .resize(chunk_count(self.list.pairs.len(), PAIR_CHUNK), ContactTotals::default());
     }
 
-    /// First kick and drift of every grain (MODEL.md §4).
+    /// First kick and drift of every grain (MODEL.md §4); single-disc
+    /// grains also refresh the packed disc state the pair loop reads.
     fn kick_drift<const DRAG: bool>(&mut self) {
         let dt = self.settings.dt;
+        let pack = !self.rod_path;
         let g = &mut self.grains;
         let n = g.len();
         let (sx, sy, st) = (Shared::new(&mut g.x), Shared::new(&mut g.y), Shared::new(&mut g.theta));
@@ -379,7 +380,9 @@ impl World {
             Shared::new(&mut g.vy),
             Shared::new(&mut g.omega),
         );
+        let sstate = Shared::new(&mut self.state);
         let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
+        let radius = &self.discs.radius;
         let coeffs = &self.coefficients;
         let mut unit = [(); 64];
         let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
@@ -395,16 +398,62 @@ impl World {
                     sw.range(r.clone()),
                 )
             };
-            for (k, i) in r.enumerate() {
-                let c = &coeffs[i];
-                vx[k] = first_kick::<DRAG>(vx[k], fx[i], c.half_dt_over_mass, c.drag_before);
-                vy[k] = first_kick::<DRAG>(vy[k], fy[i], c.half_dt_over_mass, c.drag_before);
-                w[k] = first_kick::<DRAG>(w[k], tq[i], c.half_dt_over_inertia, c.rot_drag_before);
+            // Every slice cut to the chunk, indexed by k < len: no bounds checks.
+            let len = r.len();
+            let (fx, fy, tq, coeffs) = (&fx[r.clone()], &fy[r.clone()], &tq[r.clone()], &coeffs[r.clone()]);
+            let (fx, fy, tq, coeffs) = (&fx[..len], &fy[..len], &tq[..len], &coeffs[..len]);
+            let (x, y, th, vx, vy, w) = (
+                &mut x[..len],
+                &mut y[..len],
+                &mut th[..len],
+                &mut vx[..len],
+                &mut vy[..len],
+                &mut w[..len],
+            );
+            for k in 0..len {
+                let c = &coeffs[k];
+                vx[k] = first_kick::<DRAG>(vx[k], fx[k], c.half_dt_over_mass, c.drag_before);
+                vy[k] = first_kick::<DRAG>(vy[k], fy[k], c.half_dt_over_mass, c.drag_before);
+                w[k] = first_kick::<DRAG>(w[k], tq[k], c.half_dt_over_inertia, c.rot_drag_before);
                 x[k] += dt * vx[k];
                 y[k] += dt * vy[k];
                 th[k] += dt * w[k];
             }
+            if pack {
+                // SAFETY: as above (grain i is disc i here).
+                let state = unsafe { sstate.range(r.clone()) };
+                let (state, radius) = (&mut state[..len], &radius[r][..len]);
+                for k in 0..len {
+                    state[k] = DiscState {
+                        x: x[k],
+                        y: y[k],
+                        vx: vx[k],
+                        vy: vy[k],
+                        omega: w[k],
+                        radius: radius[k],
+                    };
+                }
+            }
         });
+    }
+
+    /// The packed disc state from the grains' current state (derived for rods).
+    fn refresh_state(&mut self) {
+        if self.rod_path {
+            self.derive_discs();
+        } else {
+            let g = &self.grains;
+            for (i, s) in self.state.iter_mut().enumerate() {
+                *s = DiscState {
+                    x: g.x[i],
+                    y: g.y[i],
+                    vx: g.vx[i],
+                    vy: g.vy[i],
+                    omega: g.omega[i],
+                    radius: self.discs.radius[i],
+                };
+            }
+        }
     }
 
     /// Disc states from grain states: x_k = X + b_k·u, v_k = V + ω × (b_k·u).
@@ -412,27 +461,23 @@ impl World {
         let g = &self.grains;
         let d = &mut self.discs;
         let n = g.len();
-        let (sx, sy, svx, svy, sw) = (
+        let (sx, sy, sstate) = (
             Shared::new(&mut d.x),
             Shared::new(&mut d.y),
-            Shared::new(&mut d.vx),
-            Shared::new(&mut d.vy),
-            Shared::new(&mut d.omega),
+            Shared::new(&mut self.state),
         );
-        let offset = &d.offset;
+        let (offset, radius) = (&d.offset, &d.radius);
         let mut unit = [(); 64];
         let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
         for_each_chunk(self.settings.threads, n, chunk, &mut unit, |r| {
             let discs = g.first_disc[r.start] as usize..g.first_disc[r.end] as usize;
             let base = discs.start;
             // SAFETY: grain chunks own disjoint, contiguous disc ranges.
-            let (x, y, vx, vy, w) = unsafe {
+            let (x, y, state) = unsafe {
                 (
                     sx.range(discs.clone()),
                     sy.range(discs.clone()),
-                    svx.range(discs.clone()),
-                    svy.range(discs.clone()),
-                    sw.range(discs.clone()),
+                    sstate.range(discs.clone()),
                 )
             };
             for gi in r {
@@ -443,9 +488,14 @@ impl World {
                     let l = k - base;
                     x[l] = g.x[gi] + bx;
                     y[l] = g.y[gi] + by;
-                    vx[l] = g.vx[gi] - g.omega[gi] * by;
-                    vy[l] = g.vy[gi] + g.omega[gi] * bx;
-                    w[l] = g.omega[gi];
+                    state[l] = DiscState {
+                        x: x[l],
+                        y: y[l],
+                        vx: g.vx[gi] - g.omega[gi] * by,
+                        vy: g.vy[gi] + g.omega[gi] * bx,
+                        omega: g.omega[gi],
+                        radius: radius[k],
+                    };
                 }
             }
         });
@@ -460,53 +510,31 @@ impl World {
         if self.list.builds == 0 {
             self.rebuild_list(FRICTION);
         }
-        let threads = self.settings.threads;
         let dt = self.settings.dt;
         let params = self.settings.contact;
+        let serial = self.settings.threads == 1;
         let mut pair_check = ContactTotals::default();
-        {
-            let view = if self.rod_path {
-                let d = &self.discs;
-                DiscView {
-                    x: &d.x,
-                    y: &d.y,
-                    vx: &d.vx,
-                    vy: &d.vy,
-                    omega: &d.omega,
-                    radius: &d.radius,
-                }
-            } else {
-                let g = &self.grains;
-                DiscView {
-                    x: &g.x,
-                    y: &g.y,
-                    vx: &g.vx,
-                    vy: &g.vy,
-                    omega: &g.omega,
-                    radius: &self.discs.radius,
-                }
-            };
+        if serial {
+            let list = &mut self.list;
+            pair_check =
+                pair_pass::<L, FRICTION, WORK>(&law, &params, dt, &self.state, list, &mut self.pending, PAIR_CHUNK);
+        } else {
+            let state = &self.state[..];
             let pairs = &self.list.pairs;
-            if threads == 1 {
-                pair_check = scatter_pair_forces::<L, FRICTION, WORK>(
-                    &law,
-                    &params,
-                    dt,
-                    &view,
-                    pairs,
-                    &mut self.list.xi,
-                    &mut self.pair_sums,
-                );
-            } else {
-                let (sxi, sout) = (Shared::new(&mut self.list.xi), Shared::new(&mut self.pair_out));
-                for_each_chunk(threads, pairs.len(), PAIR_CHUNK, &mut self.pair_checks, |r| {
+            let (sxi, sout) = (Shared::new(&mut self.list.xi), Shared::new(&mut self.pair_out));
+            for_each_chunk(
+                self.settings.threads,
+                pairs.len(),
+                PAIR_CHUNK,
+                &mut self.pair_checks,
+                |r| {
                     // SAFETY: chunks are disjoint ranges of the pair list.
                     let (xi, out) = unsafe { (sxi.range(r.clone()), sout.range(r.clone())) };
-                    pair_forces::<L, FRICTION, WORK>(&law, &params, dt, &view, &pairs[r], xi, out)
-                });
-                for c in &self.pair_checks {
-                    pair_check = pair_check.merge(*c);
-                }
+                    pair_forces::<L, FRICTION, WORK>(&law, &params, dt, state, &pairs[r], xi, out)
+                },
+            );
+            for c in &self.pair_checks {
+                pair_check = pair_check.merge(*c);
             }
         }
         let mut totals = if self.rod_path {
@@ -519,7 +547,8 @@ impl World {
         totals
     }
 
-    /// Single-disc grains: gather, walls, gravity and second kick in one pass.
+    /// Single-disc grains: pair sums (pending from the serial pass, or
+    /// gathered), walls, gravity and second kick in one pass.
     fn gather_and_kick_single<
         L: ElasticLaw,
         const FRICTION: bool,
@@ -549,15 +578,15 @@ impl World {
             Shared::new(&mut g.omega),
         );
         let swall = Shared::new(&mut self.wall_xi);
-        let (x, y, mass, inertia, reach) = (&g.x, &g.y, &g.mass, &g.inertia, &g.reach);
-        let radius = &self.discs.radius;
+        let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
+        let state = &self.state;
         let coeffs = &self.coefficients;
         let list = &self.list;
         let out = &self.pair_out;
-        let (serial, sums) = (threads == 1, &self.pair_sums);
+        let spending = Shared::new(&mut self.pending);
         for_each_chunk(threads, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
-            let (fx, fy, tq, vx, vy, w, wall_xi) = unsafe {
+            let (fx, fy, tq, vx, vy, w, wall_xi, pending) = unsafe {
                 (
                     sfx.range(r.clone()),
                     sfy.range(r.clone()),
@@ -566,23 +595,25 @@ impl World {
                     svy.range(r.clone()),
                     sw.range(r.clone()),
                     swall.range(r.clone()),
+                    spending.range(r.clone()),
                 )
             };
             let mut t = GrainTotals::default();
             for (k, i) in r.enumerate() {
-                let mut sum = if serial {
-                    (sums.fx[i], sums.fy[i], sums.torque[i])
+                let mut sum = if threads == 1 {
+                    pending[k].take()
                 } else {
                     gather_pairs(list, out, i)
                 };
                 if has_walls {
-                    let state = [x[i], y[i], vx[k], vy[k], w[k], radius[i]];
+                    let s = &state[i];
+                    let at = [s.x, s.y, s.vx, s.vy, s.omega, s.radius];
                     wall_forces::<L, FRICTION, WORK>(
                         &law,
                         &params,
                         dt,
                         walls,
-                        state,
+                        at,
                         &mut wall_xi[k],
                         &mut sum,
                         &mut t.check,
@@ -609,7 +640,7 @@ impl World {
             .fold(GrainTotals::default(), |a, b| a.merge(*b))
     }
 
-    /// Rod path: per-disc gather and walls into the disc force arrays.
+    /// Rods: per-disc pair sums (pending or gathered) and walls into the disc force arrays.
     fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, law: L) {
         let threads = self.settings.threads;
         let dt = self.settings.dt;
@@ -624,35 +655,37 @@ impl World {
             Shared::new(&mut d.torque),
         );
         let swall = Shared::new(&mut self.wall_xi);
-        let (x, y, vx, vy, w, radius) = (&d.x, &d.y, &d.vx, &d.vy, &d.omega, &d.radius);
+        let state = &self.state;
         let list = &self.list;
         let out = &self.pair_out;
-        let (serial, sums) = (threads == 1, &self.pair_sums);
+        let spending = Shared::new(&mut self.pending);
         for_each_chunk(threads, n, DISC_CHUNK, &mut self.disc_checks, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
-            let (fx, fy, tq, wall_xi) = unsafe {
+            let (fx, fy, tq, wall_xi, pending) = unsafe {
                 (
                     sfx.range(r.clone()),
                     sfy.range(r.clone()),
                     stq.range(r.clone()),
                     swall.range(r.clone()),
+                    spending.range(r.clone()),
                 )
             };
             let mut check = ContactTotals::default();
             for (k, i) in r.enumerate() {
-                let mut sum = if serial {
-                    (sums.fx[i], sums.fy[i], sums.torque[i])
+                let mut sum = if threads == 1 {
+                    pending[k].take()
                 } else {
                     gather_pairs(list, out, i)
                 };
                 if has_walls {
-                    let state = [x[i], y[i], vx[i], vy[i], w[i], radius[i]];
+                    let s = &state[i];
+                    let at = [s.x, s.y, s.vx, s.vy, s.omega, s.radius];
                     wall_forces::<L, FRICTION, WORK>(
                         &law,
                         &params,
                         dt,
                         walls,
-                        state,
+                        at,
                         &mut wall_xi[k],
                         &mut sum,
                         &mut check,

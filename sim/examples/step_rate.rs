@@ -1,0 +1,87 @@
+//! Step rate of a collapse started from a recorded preparation, for
+//! profiling the hot loop without re-preparing the column each time:
+//!
+//! ```text
+//! sim run data/scenes/bench-linear.toml -o prep.h5 --set collapse.max_time=0.1
+//! cargo run --release -p sim --example step_rate -- data/scenes/bench-linear.toml prep.h5 [STEPS [THREADS [REPEATS]]]
+//! ```
+//!
+//! Removes the side walls, takes STEPS (default 2000) collapse steps
+//! REPEATS times (default 5; any KEY=VALUE argument overrides the scene) from the same state and prints the median
+//! particle-steps per second, the per-phase breakdown of the median run,
+//! the neighbour-list builds, and a checksum of the final state (equal
+//! checksums: bit-identical trajectories).
+
+use std::path::Path;
+use std::time::Instant;
+
+use sim::column::Column;
+use sim::scene::Scene;
+
+fn main() -> anyhow::Result<()> {
+    let (sets, args): (Vec<String>, Vec<String>) = std::env::args().skip(1).partition(|a| a.contains('='));
+    if args.len() < 2 {
+        anyhow::bail!("usage: step_rate SCENE PREPARED.h5 [STEPS [THREADS [REPEATS]]]");
+    }
+    let arg = |k: usize, default: usize| -> anyhow::Result<usize> {
+        Ok(args.get(k).map(|s| s.parse()).transpose()?.unwrap_or(default))
+    };
+    let (steps, threads, repeats) = (arg(2, 2000)?, arg(3, 1)?, arg(4, 5)?);
+    let mut overrides = vec![format!("run.threads={threads}"), "record.enabled=false".to_string()];
+    overrides.extend(sets);
+    let scene = Scene::load(Path::new(&args[0]), &overrides)?;
+    let recording = schemas::Recording::open(Path::new(&args[1]))?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let mut column = Column::from_recording(scene, &recording, None)?;
+    column.world.remove_wall("left wall");
+    column.world.remove_wall("right wall");
+    let start = column.world.clone();
+    let mut runs = Vec::new();
+    for _ in 0..repeats {
+        let mut w = start.clone();
+        let t = Instant::now();
+        pool.install(|| -> anyhow::Result<()> {
+            for _ in 0..steps {
+                w.step()?;
+            }
+            Ok(())
+        })?;
+        let seconds = t.elapsed().as_secs_f64();
+        runs.push((seconds, w));
+    }
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (seconds, w) = &runs[runs.len() / 2];
+    let n = w.discs.len() as f64;
+    let rate = steps as f64 * n / seconds;
+    let per = |d: std::time::Duration| d.as_secs_f64() / (steps as f64 * n) * 1e9;
+    let checksum = w
+        .grains
+        .x
+        .iter()
+        .chain(&w.grains.y)
+        .chain(&w.grains.vx)
+        .chain(&w.grains.omega)
+        .fold(0u64, |h, v| h.rotate_left(7) ^ v.to_bits());
+    println!(
+        "{} discs, {steps} steps, {threads} thread(s): median {:.3} s = {:.2} M particle-steps/s \
+         (fastest {:.2} M; runs {:.3}..{:.3} s)",
+        w.discs.len(),
+        seconds,
+        rate / 1e6,
+        steps as f64 * n / runs[0].0 / 1e6,
+        runs[0].0,
+        runs[runs.len() - 1].0
+    );
+    println!(
+        "ns per particle-step: integration {:.1}, neighbour {:.1}, forces {:.1}; list builds {}, pairs {}, \
+         contacts {}",
+        per(w.times.integration),
+        per(w.times.neighbour),
+        per(w.times.forces),
+        w.list().builds - start.list().builds,
+        w.list().pairs.len(),
+        w.contact_count()
+    );
+    println!("checksum {checksum:016x}");
+    Ok(())
+}

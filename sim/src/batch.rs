@@ -1,0 +1,249 @@
+//! Pair forces in batches: the pairs of a batch are gathered into lanes
+//! (structure of arrays), then one branch-free loop computes every lane, so
+//! that the compiler turns it into vector instructions (four or eight pairs
+//! per square root and division). Both outcomes of each choice (contact or
+//! not, sliding or sticking) are computed and one is selected.
+//!
+//! Every lane performs exactly the operations of the scalar contact model
+//! ([`crate::contact::resolve`]) in the same order, and Rust never fuses a
+//! multiply and an add, so the vector and scalar builds give the same bits.
+//! On x86-64 the widest vector unit the processor has is chosen at run time.
+
+use crate::contact::{ContactParams, Dissipation};
+use crate::forces::{ContactTotals, DiscState};
+use crate::law::ElasticLaw;
+
+/// Pairs per batch.
+pub const BATCH: usize = 64;
+
+/// One batch of pairs as lanes: the geometry and relative motion of pair k
+/// of the batch (i its first disc, j its second) in lane k.
+#[derive(Clone, Copy)]
+pub struct Lanes {
+    /// x_i − x_j, y_i − y_j
+    pub dx: [f64; BATCH],
+    pub dy: [f64; BATCH],
+    pub ri: [f64; BATCH],
+    pub rj: [f64; BATCH],
+    /// v_i − v_j
+    pub dvx: [f64; BATCH],
+    pub dvy: [f64; BATCH],
+    pub wi: [f64; BATCH],
+    pub wj: [f64; BATCH],
+    /// Tangential spring ξ before the step; after [`compute`], the new one.
+    pub xi: [f64; BATCH],
+}
+
+/// What [`compute`] gives per lane: the force on i (−force on j), the
+/// torques about each centre, and (with WORK) the energy dissipated.
+#[derive(Clone, Copy)]
+pub struct LaneForces {
+    pub fx: [f64; BATCH],
+    pub fy: [f64; BATCH],
+    pub torque_i: [f64; BATCH],
+    pub torque_j: [f64; BATCH],
+    pub exceeded: [bool; BATCH],
+    pub damping_work: [f64; BATCH],
+    pub friction_work: [f64; BATCH],
+}
+
+impl Default for Lanes {
+    fn default() -> Self {
+        Lanes {
+            // A pair of discs of zero radius one length apart: no contact.
+            dx: [1.0; BATCH],
+            dy: [0.0; BATCH],
+            ri: [0.0; BATCH],
+            rj: [0.0; BATCH],
+            dvx: [0.0; BATCH],
+            dvy: [0.0; BATCH],
+            wi: [0.0; BATCH],
+            wj: [0.0; BATCH],
+            xi: [0.0; BATCH],
+        }
+    }
+}
+
+impl Default for LaneForces {
+    fn default() -> Self {
+        LaneForces {
+            fx: [0.0; BATCH],
+            fy: [0.0; BATCH],
+            torque_i: [0.0; BATCH],
+            torque_j: [0.0; BATCH],
+            exceeded: [false; BATCH],
+            damping_work: [0.0; BATCH],
+            friction_work: [0.0; BATCH],
+        }
+    }
+}
+
+impl Lanes {
+    /// Fills lanes 0..pairs.len() from the disc states; the other lanes
+    /// are reset to a pair that does not touch.
+    #[inline(always)]
+    pub fn gather(&mut self, state: &[DiscState], pairs: &[[u32; 2]], xi: &[f64]) {
+        let len = pairs.len();
+        debug_assert!(len <= BATCH && xi.len() == len);
+        for (k, (p, &spring)) in pairs.iter().zip(xi).enumerate() {
+            let (a, b) = (&state[p[0] as usize], &state[p[1] as usize]);
+            self.dx[k] = a.x - b.x;
+            self.dy[k] = a.y - b.y;
+            self.ri[k] = a.radius;
+            self.rj[k] = b.radius;
+            self.dvx[k] = a.vx - b.vx;
+            self.dvy[k] = a.vy - b.vy;
+            self.wi[k] = a.omega;
+            self.wj[k] = b.omega;
+            self.xi[k] = spring;
+        }
+        if len < BATCH {
+            for k in len..BATCH {
+                self.dx[k] = 1.0;
+                self.dy[k] = 0.0;
+                self.ri[k] = 0.0;
+                self.rj[k] = 0.0;
+                self.xi[k] = 0.0;
+            }
+        }
+    }
+}
+
+/// The contact model of MODEL.md §3 on every lane: n = (x_i − x_j)/|·|,
+/// δ = r_i + r_j − |x_i − x_j|, F_n = f_el(δ) + β_n·δ̇ (clamped at zero when
+/// asked), ξ ← ξ + v_t·dt, F_t = −κ_t·ξ capped at μ·|F_n|. Lanes that do not
+/// touch get zero force and a forgotten spring (with WORK, its energy in
+/// `friction_work`).
+#[inline(always)]
+pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    lanes: &mut Lanes,
+    out: &mut LaneForces,
+) {
+    let beta = params.normal_damping;
+    let mu = params.friction;
+    let kt = params.tangential_stiffness;
+    let clamp = params.clamp_attractive;
+    for k in 0..BATCH {
+        let (dx, dy) = (lanes.dx[k], lanes.dy[k]);
+        let (ri, rj) = (lanes.ri[k], lanes.rj[k]);
+        let dist2 = dx * dx + dy * dy;
+        let reach = ri + rj;
+        let contact = dist2 < reach * reach;
+        let dist = dist2.sqrt();
+        let inv = 1.0 / dist;
+        let (nx, ny) = (dx * inv, dy * inv);
+        // The laws see δ ≥ 0 only (lanes without contact are discarded).
+        let raw = reach - dist;
+        let overlap = if contact { raw } else { 0.0 };
+        out.exceeded[k] = contact & (overlap >= law.overlap_limit(ri, rj));
+        let ai = ri - 0.5 * overlap;
+        let aj = rj - 0.5 * overlap;
+        let (dvx, dvy) = (lanes.dvx[k], lanes.dvy[k]);
+        let approach = -(dvx * nx + dvy * ny);
+        let elastic = law.force(overlap);
+        let damped = elastic + beta * approach;
+        let normal = if clamp & (damped < 0.0) { 0.0 } else { damped };
+        let old = lanes.xi[k];
+        let mut tangential = 0.0;
+        if FRICTION {
+            let vt = dvy * nx - dvx * ny - (ai * lanes.wi[k] + aj * lanes.wj[k]);
+            let trial = old + vt * dt;
+            let cap = mu * normal.abs();
+            let sticking = -kt * trial;
+            let sliding = sticking.abs() > cap;
+            let sign = trial.signum();
+            tangential = if sliding { -cap * sign } else { sticking };
+            let spring = if sliding { sign * cap / kt } else { trial };
+            lanes.xi[k] = if contact { spring } else { 0.0 };
+            if WORK {
+                let slide = -(tangential * vt * dt + 0.5 * kt * (spring * spring - old * old));
+                let opened = 0.5 * kt * old * old;
+                out.friction_work[k] = if contact {
+                    if sliding { slide } else { 0.0 }
+                } else {
+                    opened
+                };
+            }
+        }
+        if WORK {
+            out.damping_work[k] = if contact {
+                (normal - elastic) * approach * dt
+            } else {
+                0.0
+            };
+        }
+        let (fn_, ft) = if contact { (normal, tangential) } else { (0.0, 0.0) };
+        out.fx[k] = if contact { fn_ * nx - ft * ny } else { 0.0 };
+        out.fy[k] = if contact { fn_ * ny + ft * nx } else { 0.0 };
+        out.torque_i[k] = if contact { -ai * ft } else { 0.0 };
+        out.torque_j[k] = if contact { -aj * ft } else { 0.0 };
+    }
+}
+
+/// Adds the first `len` lanes' checks and dissipation to `totals`, in lane order.
+#[inline(always)]
+pub fn add_totals<const WORK: bool>(out: &LaneForces, len: usize, totals: &mut ContactTotals) {
+    let mut exceeded = false;
+    for &e in &out.exceeded[..len] {
+        exceeded |= e;
+    }
+    totals.exceeded |= exceeded;
+    if WORK {
+        let mut w = Dissipation::default();
+        for k in 0..len {
+            w.normal_damping += out.damping_work[k];
+            w.friction += out.friction_work[k];
+        }
+        totals.work = totals.work.merge(w);
+    }
+}
+
+/// [`compute`] with the widest vector unit of this processor.
+#[inline(always)]
+pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    lanes: &mut Lanes,
+    out: &mut LaneForces,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F (checked above).
+            return unsafe { compute_avx512::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked above).
+            return unsafe { compute_avx2::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
+        }
+    }
+    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn compute_avx512<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    lanes: &mut Lanes,
+    out: &mut LaneForces,
+) {
+    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    lanes: &mut Lanes,
+    out: &mut LaneForces,
+) {
+    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+}
