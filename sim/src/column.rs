@@ -35,7 +35,7 @@ impl Phase {
 pub enum StopReason {
     /// The rest criterion fired.
     Rest(CriterionKind),
-    /// The preparation's fixed duration elapsed.
+    /// The phase's fixed duration (`preparation.duration`, `collapse.duration`) elapsed.
     Duration,
 }
 
@@ -44,7 +44,7 @@ impl StopReason {
         match self {
             StopReason::Rest(CriterionKind::Robust) => "at rest (robust criterion)",
             StopReason::Rest(CriterionKind::Study) => "at rest (study criterion: relative change of kinetic energy)",
-            StopReason::Duration => "fixed preparation duration elapsed",
+            StopReason::Duration => "fixed duration elapsed",
         }
     }
 }
@@ -340,11 +340,7 @@ impl Column {
         let mean_mass = self.world.grains.mass.iter().sum::<f64>() / self.world.grains.len() as f64;
         let criterion = self.scene.rest.criterion(mean_mass, m.gravity, m.diameter_mean);
         let mut rest = RestDetector::new(criterion, settings.min_time, self.world.grains.len());
-        let fixed = if phase == Phase::Preparation {
-            settings.duration
-        } else {
-            None
-        };
+        let fixed = settings.duration;
         // Energy can only be dissipated: twice what the phase starts with is a blow-up.
         let energy = self.world.last.kinetic() + self.world.gravitational_energy() + self.world.elastic_energy();
         self.world.energy_bound = 2.0 * energy.max(0.0) + 1e-12;

@@ -87,3 +87,34 @@ fn huge_time_step_is_caught_with_a_clear_message() {
         }
     }
 }
+
+/// A fixed collapse duration ends a completed run at that time (the first
+/// step at or past it), however far from rest the grains are, and says why.
+#[test]
+fn fixed_collapse_duration_ends_the_run_there() {
+    let (o, _) = run_in_pool(small(&["collapse.duration=0.5", "run.threads=1"]), 1);
+    assert_eq!(o.collapse.reason, sim::column::StopReason::Duration);
+    assert!(
+        o.collapse.duration >= 0.5 && o.collapse.duration < 0.5 + 1.001 * o.dt,
+        "ended at t = {}",
+        o.collapse.duration
+    );
+    assert_eq!(o.collapse.steps, (0.5 / o.dt).ceil() as u64);
+}
+
+/// The neighbour-list skin changes how often the list is rebuilt and how
+/// many non-touching pairs it carries (they add exact zeros), never the
+/// trajectory: two skins give the same bits.
+#[test]
+fn the_skin_changes_speed_not_results() {
+    let short = ["collapse.duration=2.0", "preparation.duration=2.0", "run.threads=1"];
+    let (a, xa) = run_in_pool(small(&[&short[..], &["integration.skin=0.05"]].concat()), 1);
+    let (b, xb) = run_in_pool(small(&[&short[..], &["integration.skin=0.3"]].concat()), 1);
+    assert_eq!(xa, xb, "skins 0.05 and 0.3 give different trajectories");
+    assert!(
+        a.neighbour_builds > 2 * b.neighbour_builds,
+        "{} vs {} builds",
+        a.neighbour_builds,
+        b.neighbour_builds
+    );
+}

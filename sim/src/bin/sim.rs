@@ -492,12 +492,18 @@ fn print_summary(o: &Outcome) {
         o.final_height / o.initial_height
     );
     match &o.preparation {
-        Some(p) => println!("prepared   {:.3} time units, {}", p.duration, p.reason.describe()),
+        Some(p) => println!(
+            "prepared   {:.3} time units ({} steps), {}",
+            p.duration,
+            p.steps,
+            p.reason.describe()
+        ),
         None => println!("prepared   in an earlier run (--from)"),
     }
     println!(
-        "collapsed  {:.3} time units, {}",
+        "collapsed  {:.3} time units ({} steps), {}",
         o.collapse.duration,
+        o.collapse.steps,
         o.collapse.reason.describe()
     );
     println!(
