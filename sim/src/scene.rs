@@ -210,7 +210,7 @@ impl Default for Integration {
         Integration {
             dt: None,
             steps_per_period: 50.0,
-            skin: 0.1,
+            skin: 0.2,
         }
     }
 }
@@ -223,7 +223,9 @@ pub struct PhaseSettings {
     pub min_time: f64,
     /// The phase fails if not at rest by then (time).
     pub max_time: f64,
-    /// Preparation only: remove the walls at this time instead of at rest.
+    /// End the phase at this phase time instead of at rest: the walls are
+    /// removed then (preparation), the run ends then (collapse: a completed
+    /// run whose stop reason says so, for benchmarks and short trials).
     pub duration: Option<f64>,
 }
 
@@ -501,6 +503,7 @@ impl Scene {
             ),
             ("integration.dt", self.integration.dt, Range::Positive),
             ("preparation.duration", self.preparation.duration, Range::Positive),
+            ("collapse.duration", self.collapse.duration, Range::Positive),
         ];
         checks.extend(optional.iter().filter_map(|(k, v, r)| v.map(|v| (*k, v, *r))));
         for (key, value, range) in checks {

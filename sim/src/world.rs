@@ -24,7 +24,7 @@ const GRAIN_CHUNK: usize = 256;
 /// Discs per chunk of a per-disc pass.
 const DISC_CHUNK: usize = 256;
 /// Pairs per chunk of the pair pass.
-const PAIR_CHUNK: usize = 1024;
+const PAIR_CHUNK: usize = 256;
 
 /// Everything the step needs besides the state.
 #[derive(Clone, Copy, Debug)]
