@@ -52,6 +52,9 @@ pub struct Summary {
     pub final_height: f64,
     /// Collapse time of the final frame.
     pub rest_time: f64,
+    /// Collapse time of the frame the lengths are measured at (the final
+    /// frame, or the one nearest the time asked for).
+    pub time: f64,
     pub collapse_stop: String,
     /// Budget closure relative to the energy dissipated.
     pub energy_closure: f64,
@@ -97,12 +100,28 @@ pub fn front(x: &[f64], r: &[f64], sign: f64, opts: FrontOptions) -> f64 {
 
 /// The summary of a recording, from its final frame.
 pub fn summarize(rec: &Recording, opts: FrontOptions) -> anyhow::Result<Summary> {
+    summarize_at(rec, opts, None)
+}
+
+/// The summary of a recording with runout, fronts and height measured at
+/// the collapse frame nearest collapse time `at` (the final frame when
+/// `None`); the time to rest is always the final frame's.
+pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> anyhow::Result<Summary> {
     let scene = crate::scene_of(rec)?;
+    let path = rec.path().display().to_string();
     let last = rec.frames().checked_sub(1).ok_or_else(|| ReadError::Invalid {
-        path: rec.path().display().to_string(),
+        path: path.clone(),
         message: "the file holds no frame".into(),
     })?;
-    let f = rec.frame(last, false)?;
+    let measured = match at {
+        None => last,
+        Some(t) => (0..rec.frames())
+            .filter(|&k| rec.phases[k] == 1)
+            .min_by(|&a, &b| (rec.times[a] - t).abs().total_cmp(&(rec.times[b] - t).abs()))
+            .ok_or_else(|| anyhow::anyhow!("{path}: no collapse frame recorded, nothing to measure at t = {t}"))?,
+    };
+    let last_frame = rec.frame(last, false)?;
+    let f = rec.frame(measured, false)?;
     let r = &rec.statics.radius;
     let x: Vec<f64> = f.disc_position.iter().step_by(2).copied().collect();
     let y: Vec<f64> = f.disc_position.iter().skip(1).step_by(2).copied().collect();
@@ -129,7 +148,12 @@ pub fn summarize(rec: &Recording, opts: FrontOptions) -> anyhow::Result<Summary>
         front_left: front(&x, r, -1.0, opts),
         front_right: front(&x, r, 1.0, opts),
         final_height,
-        rest_time: if f.phase == 1 { f.time } else { f64::NAN },
+        rest_time: if last_frame.phase == 1 {
+            last_frame.time
+        } else {
+            f64::NAN
+        },
+        time: if f.phase == 1 { f.time } else { f64::NAN },
         collapse_stop: rec.summary.collapse_stop.clone().unwrap_or_default(),
         energy_closure: energy::closure(&obs).relative,
     })
@@ -159,6 +183,7 @@ pub fn table(summaries: &[Summary]) -> Table {
         ("rest_time", "T"),
         ("collapse_stop", ""),
         ("energy_closure", ""),
+        ("time", "T"),
     ]);
     for s in summaries {
         let front = s.front_left.max(s.front_right);
@@ -184,6 +209,7 @@ pub fn table(summaries: &[Summary]) -> Table {
             Cell::Number(s.rest_time),
             Cell::Text(s.collapse_stop.clone()),
             Cell::Number(s.energy_closure),
+            Cell::Number(s.time),
         ]);
     }
     t

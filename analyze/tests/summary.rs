@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use analyze::summary::{FrontOptions, summarize};
+use analyze::summary::{FrontOptions, summarize, summarize_at};
 use schemas::*;
 
 fn dir(name: &str) -> PathBuf {
@@ -70,6 +70,9 @@ fn synthetic_deposit_gives_its_runout_front_and_height() {
     let mut first = f.clone();
     first.time = 0.0;
     first.observables.potential_gravity = 10.0;
+    // At t = 0 the lone grain is still at x = 1 (within the deposit's span).
+    let lone = first.disc_position.len() - 2;
+    first.disc_position[lone] = 1.0;
     w.append(&first).unwrap();
     let mut last = f;
     last.observables.potential_gravity = 4.0;
@@ -90,6 +93,14 @@ fn synthetic_deposit_gives_its_runout_front_and_height() {
     assert_eq!(s.aspect_ratio, 4.0);
     assert_eq!((s.law.as_str(), s.friction), ("wca", 0.3), "from the recorded scene");
     assert_eq!(s.rest_time, 5.0);
+    assert_eq!(s.time, 5.0, "measured at the final frame");
+    // At a chosen time: the nearest collapse frame is measured, the time to rest stays.
+    let rec = Recording::open(&path).unwrap();
+    let early = summarize_at(&rec, FrontOptions::default(), Some(1.2)).unwrap();
+    assert_eq!((early.time, early.rest_time), (0.0, 5.0));
+    assert_eq!(early.runout, 6.3, "the deposit's left edge, the lone grain not yet out");
+    let late = summarize_at(&rec, FrontOptions::default(), Some(4.0)).unwrap();
+    assert_eq!((late.time, late.runout), (5.0, 12.3));
     // Budget: 10 → 4 + 5.999 dissipated: closure 1e-3 of 5.999.
     assert!((s.energy_closure - 1e-3 / 5.999).abs() < 1e-12, "{}", s.energy_closure);
 }

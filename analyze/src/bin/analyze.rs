@@ -97,6 +97,10 @@ enum Command {
         /// Empty width that ends the deposit for the robust front (length; two mean diameters by default).
         #[arg(long, default_value_t = 2.0 * analyze::MEAN_DIAMETER)]
         front_gap: f64,
+        /// Measure runout, fronts and height at the collapse frame nearest this time (time; the
+        /// final frame by default); the column `time` gives the frame's time.
+        #[arg(long)]
+        at: Option<f64>,
         #[command(flatten)]
         out: TableOutput,
     },
@@ -529,12 +533,16 @@ fn run(command: Command) -> anyhow::Result<()> {
             files,
             front_bin,
             front_gap,
+            at,
             out,
         } => {
             anyhow::ensure!(
                 front_bin > 0.0 && front_gap > 0.0,
                 "--front-bin and --front-gap must be > 0"
             );
+            if let Some(t) = at {
+                anyhow::ensure!(t.is_finite() && t >= 0.0, "--at must be a collapse time ≥ 0, not {t}");
+            }
             let opts = FrontOptions {
                 bin: front_bin,
                 gap: front_gap,
@@ -542,7 +550,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             let mut rows = Vec::new();
             for f in &files {
                 let rec = Recording::open(f)?;
-                rows.push(summary::summarize(&rec, opts)?);
+                rows.push(summary::summarize_at(&rec, opts, at)?);
             }
             emit(&summary::table(&rows), &out, true)
         }
