@@ -352,3 +352,64 @@ fn h5py_and_paraview_read_the_recording() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// A run that fails numerically — each law at time steps 20 to 500 times
+/// its default, frames recorded every step — leaves a file marked failed,
+/// with the failure's message, in which every recorded value is finite:
+/// the failing state itself is never written as physics.
+#[test]
+fn a_numerical_failure_never_reaches_the_file() {
+    let dir = workdir("failure");
+    let scene = scene_file(&dir);
+    let mut cases = 0;
+    for law in ["linear", "wca", "hertz"] {
+        for dt in ["0.01", "0.02", "0.05"] {
+            let out = dir.join(format!("{law}-{dt}.h5"));
+            let o = sim(
+                &scene,
+                &out,
+                &[
+                    &format!("contact.law=\"{law}\""),
+                    &format!("integration.dt={dt}"),
+                    "record.preparation.interval=1e-9",
+                ],
+            )
+            .output()
+            .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            if o.status.code() != Some(1) {
+                // This step survived (or was not a numerical failure): nothing to check here.
+                assert!(
+                    o.status.success() || o.status.code() == Some(3),
+                    "{law} at dt = {dt}: {err}"
+                );
+                continue;
+            }
+            assert!(err.contains("numerical failure at step"), "{err}");
+            let rec = Recording::open(&out).unwrap();
+            match &rec.status {
+                Status::Failed(m) => assert!(m.contains("numerical failure"), "{m}"),
+                s => panic!("{law} at dt = {dt}: status {s:?}"),
+            }
+            for k in 0..rec.frames() {
+                let f = rec.frame(k, true).unwrap();
+                let values = f
+                    .disc_position
+                    .iter()
+                    .chain(&f.disc_velocity)
+                    .chain(&f.grain_force)
+                    .chain(&f.grain_angular_velocity);
+                assert!(values.clone().all(|v| v.is_finite()), "{law} at dt = {dt}: frame {k}");
+                let c = f.contacts.as_ref().unwrap();
+                assert!(c.normal_force.iter().chain(&c.overlap).all(|v| v.is_finite()));
+            }
+            cases += 1;
+        }
+    }
+    assert!(
+        cases >= 5,
+        "only {cases} of the 9 cases failed: the steps are not large enough to test this"
+    );
+    eprintln!("{cases} failing cases, every recorded frame finite");
+    std::fs::remove_dir_all(dir).ok();
+}
