@@ -13,6 +13,10 @@ use crate::rng::Rng;
 /// Attempts per grain before the region is made taller.
 const ATTEMPTS: usize = 2000;
 
+/// Most grid columns across the region (bounds the grid's memory when the
+/// discs are tiny against R0).
+const MAX_COLUMNS: usize = 4096;
+
 /// The placed grains and the height of the region they were placed in.
 #[derive(Clone, Debug)]
 pub struct Placement {
@@ -28,7 +32,9 @@ pub fn place(rng: &mut Rng, radii: &[Vec<f64>], half_width: f64, fraction: f64, 
     let area: f64 = radii.iter().flatten().map(|r| PI * r * r).sum();
     let r_max = radii.iter().flatten().copied().fold(0.0, f64::max);
     let mut height = (area / (2.0 * half_width * fraction)).max(2.0 * r_max);
-    let cell = 2.0 * r_max;
+    // Cells at least one largest diameter wide (the overlap test looks one
+    // cell around), and at most MAX_COLUMNS across however small the discs.
+    let cell = (2.0 * r_max).max(2.0 * half_width / MAX_COLUMNS as f64);
     let nx = ((2.0 * half_width) / cell) as usize + 1;
     let mut grid = Grid::new(nx, cell, -half_width);
     let mut specs = Vec::with_capacity(radii.len());
@@ -151,6 +157,17 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Discs a billion times smaller than the region (found by fuzzing: the
+    /// placement grid once tried to allocate exabytes) are placed as usual.
+    #[test]
+    fn tiny_discs_in_a_wide_region_are_placed() {
+        let mut rng = Rng::new(2);
+        let radii = vec![vec![1e-9]; 20];
+        let p = place(&mut rng, &radii, 2.0, 0.4, 8.0);
+        assert_eq!(p.grains.len(), 20);
+        assert!(p.grains.iter().all(|g| g.x.abs() < 2.0 && g.y > 0.0));
+    }
 
     #[test]
     fn placed_rods_overlap_nothing_and_stay_inside() {

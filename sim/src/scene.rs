@@ -520,6 +520,22 @@ impl Scene {
                 ),
             ));
         }
+        if m.diameter_sd > 0.0 {
+            // Diameters are drawn by rejection: the window must hold a fair share of the normal law.
+            let inside = normal_cdf((m.diameter_max - m.diameter_mean) / m.diameter_sd)
+                - normal_cdf((m.diameter_min - m.diameter_mean) / m.diameter_sd);
+            if inside < MIN_DIAMETER_ACCEPTANCE {
+                return Err((
+                    "material.diameter_sd".into(),
+                    format!(
+                        "{} leaves only a fraction {inside:.1e} of the normal law inside [diameter_min, diameter_max] = \
+                         [{}, {}], too little to draw diameters from (at least {MIN_DIAMETER_ACCEPTANCE:e}): narrow the \
+                         sd, widen the window, or set sd = 0 for equal discs",
+                        m.diameter_sd, m.diameter_min, m.diameter_max
+                    ),
+                ));
+            }
+        }
         if self.record.compression > 9 {
             return Err((
                 "record.compression".into(),
@@ -582,6 +598,22 @@ impl Scene {
 /// The largest aspect ratio a scene may ask for.
 pub const MAX_ASPECT: f64 = 100.0;
 
+/// Smallest share of the normal law of diameters that [diameter_min,
+/// diameter_max] may hold: below it, drawing by rejection would take more
+/// than a thousand tries per disc.
+const MIN_DIAMETER_ACCEPTANCE: f64 = 1e-3;
+
+/// Φ(z), the standard normal distribution function (|error| < 1.5e-7:
+/// Abramowitz & Stegun 7.1.26 for erf).
+fn normal_cdf(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly =
+        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-x * x).exp();
+    if z >= 0.0 { 0.5 * (1.0 + erf) } else { 0.5 * (1.0 - erf) }
+}
+
 #[derive(Clone, Copy, Debug)]
 enum Range {
     Positive,
@@ -599,7 +631,9 @@ impl Range {
             Range::Positive if v <= 0.0 => Err("must be > 0".into()),
             Range::NonNegative if v < 0.0 => Err("must be ≥ 0".into()),
             Range::AtLeast(lo) if v < lo => Err(format!("must be ≥ {lo}")),
-            Range::Fraction if !(v > 0.0 && v < 0.9) => Err("must lie in (0, 0.9)".into()),
+            // Below 0.01 the placement region would be absurdly tall (found by fuzzing:
+            // 1e-127 made the placement grid grow without end).
+            Range::Fraction if !(0.01..0.9).contains(&v) => Err("must lie in [0.01, 0.9)".into()),
             _ => Ok(()),
         }
     }
@@ -643,6 +677,39 @@ mod tests {
     use super::*;
 
     const MINIMAL: &str = "[column]\ngrains = 100\nhalf_width = 4.0\n";
+
+    #[test]
+    fn normal_cdf_matches_known_values() {
+        for (z, phi) in [
+            (0.0, 0.5),
+            (1.0, 0.841_344_746),
+            (-1.96, 0.024_997_895),
+            (3.0, 0.998_650_102),
+        ] {
+            assert!((normal_cdf(z) - phi).abs() < 2e-7, "Φ({z}) = {}", normal_cdf(z));
+        }
+    }
+
+    /// A diameter window holding almost none of the normal law would make
+    /// the rejection draw run forever (found by fuzzing): rejected, named.
+    #[test]
+    fn a_diameter_window_too_narrow_for_its_sd_is_rejected() {
+        for set in ["material.diameter_sd=1e300", "material.diameter_min=0.6"] {
+            let overrides = [set.to_string(), "material.diameter_max=0.6".to_string()];
+            let overrides = if set.contains("sd") {
+                &overrides[..1]
+            } else {
+                &overrides[..]
+            };
+            let e = Scene::parse(MINIMAL, "t", overrides).unwrap_err().to_string();
+            assert!(e.contains("material.diameter_sd") && e.contains("too little"), "{e}");
+        }
+        // A vanishing placement fraction would ask for an endless placement region.
+        let e = Scene::parse(MINIMAL, "t", &["column.placement_fraction=1e-127".into()]).unwrap_err();
+        assert!(e.to_string().contains("column.placement_fraction"), "{e}");
+        // The model's own window, [0.5, 0.7] at sd 0.1, holds 68 %: accepted.
+        assert!(Scene::parse(MINIMAL, "t", &[]).is_ok());
+    }
 
     #[test]
     fn defaults_are_the_model_table() {
