@@ -97,14 +97,12 @@ impl Lanes {
             self.wj[k] = b.omega;
             self.xi[k] = spring;
         }
-        if len < BATCH {
-            for k in len..BATCH {
-                self.dx[k] = 1.0;
-                self.dy[k] = 0.0;
-                self.ri[k] = 0.0;
-                self.rj[k] = 0.0;
-                self.xi[k] = 0.0;
-            }
+        for k in len..BATCH {
+            self.dx[k] = 1.0;
+            self.dy[k] = 0.0;
+            self.ri[k] = 0.0;
+            self.rj[k] = 0.0;
+            self.xi[k] = 0.0;
         }
     }
 }
@@ -136,8 +134,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         let inv = 1.0 / dist;
         let (nx, ny) = (dx * inv, dy * inv);
         // The laws see δ ≥ 0 only (lanes without contact are discarded).
-        let raw = reach - dist;
-        let overlap = if contact { raw } else { 0.0 };
+        let overlap = if contact { reach - dist } else { 0.0 };
         out.exceeded[k] = contact & (overlap >= law.overlap_limit(ri, rj));
         let ai = ri - 0.5 * overlap;
         let aj = rj - 0.5 * overlap;
@@ -175,17 +172,48 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
                 0.0
             };
         }
-        let (fn_, ft) = if contact { (normal, tangential) } else { (0.0, 0.0) };
-        out.fx[k] = if contact { fn_ * nx - ft * ny } else { 0.0 };
-        out.fy[k] = if contact { fn_ * ny + ft * nx } else { 0.0 };
-        out.torque_i[k] = if contact { -ai * ft } else { 0.0 };
-        out.torque_j[k] = if contact { -aj * ft } else { 0.0 };
+        out.fx[k] = if contact { normal * nx - tangential * ny } else { 0.0 };
+        out.fy[k] = if contact { normal * ny + tangential * nx } else { 0.0 };
+        out.torque_i[k] = if contact { -ai * tangential } else { 0.0 };
+        out.torque_j[k] = if contact { -aj * tangential } else { 0.0 };
     }
+}
+
+/// Computes pairs `pairs` (springs `xi`, updated in place) batch by batch
+/// and hands each batch's forces to `each(pairs of the batch, forces)`;
+/// returns the checks and dissipation, summed per batch in pair order.
+#[inline(always)]
+pub fn for_each_batch<L, const FRICTION: bool, const WORK: bool, F>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    state: &[DiscState],
+    pairs: &[[u32; 2]],
+    xi: &mut [f64],
+    mut each: F,
+) -> ContactTotals
+where
+    L: ElasticLaw,
+    F: FnMut(&[[u32; 2]], &LaneForces),
+{
+    let mut totals = ContactTotals::default();
+    let mut lanes = Lanes::default();
+    let mut forces = LaneForces::default();
+    for (p, x) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)) {
+        lanes.gather(state, p, x);
+        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
+        each(p, &forces);
+        if FRICTION {
+            x.copy_from_slice(&lanes.xi[..x.len()]);
+        }
+        add_totals::<WORK>(&forces, p.len(), &mut totals);
+    }
+    totals
 }
 
 /// Adds the first `len` lanes' checks and dissipation to `totals`, in lane order.
 #[inline(always)]
-pub fn add_totals<const WORK: bool>(out: &LaneForces, len: usize, totals: &mut ContactTotals) {
+fn add_totals<const WORK: bool>(out: &LaneForces, len: usize, totals: &mut ContactTotals) {
     let mut exceeded = false;
     for &e in &out.exceeded[..len] {
         exceeded |= e;

@@ -4,7 +4,7 @@
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
-use crate::batch::{BATCH, LaneForces, Lanes, add_totals, compute_fastest};
+use crate::batch::{BATCH, for_each_batch};
 use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::ElasticLaw;
 use crate::neighbour::NeighbourList;
@@ -67,13 +67,10 @@ pub fn pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     xi: &mut [f64],
     out: &mut [PairForce],
 ) -> ContactTotals {
-    let mut totals = ContactTotals::default();
-    let mut lanes = Lanes::default();
-    let mut forces = LaneForces::default();
-    for ((p, x), o) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)).zip(out.chunks_mut(BATCH)) {
-        lanes.gather(state, p, x);
-        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
-        for (k, o) in o.iter_mut().enumerate() {
+    let mut out = out.chunks_mut(BATCH);
+    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, |_, forces| {
+        let out = out.next().expect("one output slice per batch");
+        for (k, o) in out.iter_mut().enumerate() {
             *o = PairForce {
                 fx: forces.fx[k],
                 fy: forces.fy[k],
@@ -81,12 +78,7 @@ pub fn pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
                 torque_j: forces.torque_j[k],
             };
         }
-        if FRICTION {
-            x.copy_from_slice(&lanes.xi[..x.len()]);
-        }
-        add_totals::<WORK>(&forces, p.len(), &mut totals);
-    }
-    totals
+    })
 }
 
 /// Pair forces on a disc from pairs (k, d) in which it is second, summed
@@ -112,9 +104,9 @@ impl PendingSum {
 /// Serial pass over the list in batches of [`BATCH`] pairs: each pair's
 /// force is added to the pending sums of both its discs in list order, so
 /// each disc receives its terms in the order [`gather_pairs`] sums them;
-/// the checks are summed per batch and per `chunk` pairs as the parallel
-/// pass sums them. Both paths give the same bits (non-contacts add zeros,
-/// which leave every sum as it is).
+/// the checks are summed per batch and per `chunk` pairs, as the parallel
+/// pass (one [`pair_forces`] call per chunk) sums them. Both paths give the
+/// same bits (non-contacts add zeros, which leave every sum as it is).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn pair_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
@@ -126,37 +118,25 @@ pub fn pair_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     pending: &mut [PendingSum],
     chunk: usize,
 ) -> ContactTotals {
-    let n = state.len();
-    let (pairs, _, xi) = list.pairs_and_springs();
-    assert!(pending.len() == n && xi.len() == pairs.len());
+    let (pairs, xi) = list.pairs_and_springs();
+    assert!(pending.len() == state.len() && xi.len() == pairs.len());
     assert!(chunk % BATCH == 0);
     let mut totals = ContactTotals::default();
-    let mut chunk_totals = ContactTotals::default();
-    let mut lanes = Lanes::default();
-    let mut forces = LaneForces::default();
-    for (b, (p, x)) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)).enumerate() {
-        lanes.gather(state, p, x);
-        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
-        for (k, pair) in p.iter().enumerate() {
-            let (i, j) = (pair[0] as usize, pair[1] as usize);
-            let a = &mut pending[i];
-            a.fx += forces.fx[k];
-            a.fy += forces.fy[k];
-            a.torque += forces.torque_i[k];
-            let q = &mut pending[j];
-            q.fx -= forces.fx[k];
-            q.fy -= forces.fy[k];
-            q.torque += forces.torque_j[k];
-        }
-        if FRICTION {
-            x.copy_from_slice(&lanes.xi[..x.len()]);
-        }
-        add_totals::<WORK>(&forces, p.len(), &mut chunk_totals);
-        let end = b * BATCH + p.len();
-        if end % chunk == 0 || end == pairs.len() {
-            totals = totals.merge(chunk_totals);
-            chunk_totals = ContactTotals::default();
-        }
+    for (p, x) in pairs.chunks(chunk).zip(xi.chunks_mut(chunk)) {
+        let chunk_totals = for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, p, x, |p, forces| {
+            for (k, pair) in p.iter().enumerate() {
+                let (i, j) = (pair[0] as usize, pair[1] as usize);
+                let a = &mut pending[i];
+                a.fx += forces.fx[k];
+                a.fy += forces.fy[k];
+                a.torque += forces.torque_i[k];
+                let q = &mut pending[j];
+                q.fx -= forces.fx[k];
+                q.fy -= forces.fy[k];
+                q.torque += forces.torque_j[k];
+            }
+        });
+        totals = totals.merge(chunk_totals);
     }
     totals
 }

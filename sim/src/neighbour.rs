@@ -249,10 +249,9 @@ impl NeighbourList {
         self.ref_y.extend_from_slice(y);
     }
 
-    /// The pairs, where each disc's own pairs start (disc d's are
-    /// `start[d]..start[d + 1]`) and the springs, for a pass that updates them.
-    pub fn pairs_and_springs(&mut self) -> (&[[u32; 2]], &[u32], &mut [f64]) {
-        (&self.pairs, &self.start, &mut self.xi)
+    /// The pairs and their springs, for a pass that updates the springs.
+    pub fn pairs_and_springs(&mut self) -> (&[[u32; 2]], &mut [f64]) {
+        (&self.pairs, &mut self.xi)
     }
 
     /// Pairs (d, j) of disc d: a contiguous range of the list.

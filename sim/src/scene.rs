@@ -690,10 +690,12 @@ mod tests {
         }
     }
 
-    /// A diameter window holding almost none of the normal law would make
-    /// the rejection draw run forever (found by fuzzing): rejected, named.
+    /// Settings that would make preparation never end (found by fuzzing) are
+    /// rejected, naming the key: a diameter window holding almost none of the
+    /// normal law (the rejection draw would run forever) and a vanishing
+    /// placement fraction (an endless placement region).
     #[test]
-    fn a_diameter_window_too_narrow_for_its_sd_is_rejected() {
+    fn settings_that_would_never_finish_preparing_are_rejected() {
         for set in ["material.diameter_sd=1e300", "material.diameter_min=0.6"] {
             let overrides = [set.to_string(), "material.diameter_max=0.6".to_string()];
             let overrides = if set.contains("sd") {

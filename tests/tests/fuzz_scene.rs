@@ -17,21 +17,9 @@ const BASE: &str = "name = \"fuzz\"\nseed = 3\n[column]\ngrains = 20\nhalf_width
 fn scene_keys() -> Vec<String> {
     let scene = Scene::parse(BASE, "base", &[]).unwrap();
     let table: toml::Table = toml::from_str(&scene.to_toml()).unwrap();
-    let mut keys = Vec::new();
-    fn walk(prefix: &str, t: &toml::Table, keys: &mut Vec<String>) {
-        for (k, v) in t {
-            let key = if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
-            };
-            match v {
-                toml::Value::Table(inner) => walk(&key, inner, keys),
-                _ => keys.push(key),
-            }
-        }
-    }
-    walk("", &table, &mut keys);
+    let mut flat = Vec::new();
+    sim::sweep::flatten("", &table, &mut flat);
+    let mut keys: Vec<String> = flat.into_iter().map(|(k, _)| k).collect();
     for optional in [
         "material.rotational_drag",
         "contact.normal_stiffness",
