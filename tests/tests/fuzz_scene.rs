@@ -6,6 +6,8 @@
 //! (or the `--set` text) it is about; an accepted scene holds only finite
 //! numbers and builds a column (when small) without panicking.
 
+mod common;
+
 use proptest::prelude::*;
 use sim::column::Column;
 use sim::scene::{Scene, SceneError};
@@ -64,17 +66,6 @@ fn value() -> impl Strategy<Value = String> {
     ]
 }
 
-fn seed() -> proptest::test_runner::RngSeed {
-    match std::env::var("PROPTEST_RNG_SEED").as_deref() {
-        Ok("random") => proptest::test_runner::RngSeed::Random,
-        Ok(s) => s
-            .parse()
-            .map(proptest::test_runner::RngSeed::Fixed)
-            .unwrap_or(proptest::test_runner::RngSeed::Fixed(1)),
-        Err(_) => proptest::test_runner::RngSeed::Fixed(1),
-    }
-}
-
 fn overrides() -> impl Strategy<Value = Vec<String>> {
     let keys = scene_keys();
     prop::collection::vec((prop::sample::select(keys), value()), 1..5)
@@ -85,7 +76,7 @@ proptest! {
     // A fixed seed: CI runs the same cases every time (explore others with PROPTEST_RNG_SEED=random).
     #![proptest_config(ProptestConfig {
         cases: 400,
-        rng_seed: seed(),
+        rng_seed: common::seed(),
         ..ProptestConfig::default()
     })]
 

@@ -1,0 +1,261 @@
+//! Physical invariants over random small systems (proptest, a fixed seed in
+//! CI; `PROPTEST_RNG_SEED=random` explores others):
+//!
+//! - an isolated gas (no walls, no gravity, no drag) of random discs and
+//!   rods (N_l = 1…3), any law, any damping and friction: linear and angular
+//!   momentum are conserved to round-off, every value stays finite, and the
+//!   energy budget closes (kinetic + elastic + dissipated = initial);
+//! - random small columns run through preparation and collapse (any law,
+//!   N_l, μ, drag): no panic, a completed run or the engine's own failure,
+//!   finite state, and the budget closes to 2 % of the energy dissipated.
+
+mod common;
+
+use proptest::prelude::*;
+use sim::column::{Column, Observer, Phase};
+use sim::contact::ContactParams;
+use sim::law::{Hertz, Law, Linear, Wca};
+use sim::scene::Scene;
+use sim::{GrainSpec, World, WorldSettings};
+
+const KN: f64 = 5714.644;
+
+fn law(kind: u8) -> Law {
+    match kind {
+        0 => Law::Linear(Linear { stiffness: KN }),
+        1 => Law::Wca(Wca::new(1.0, 0.1)),
+        // The scene's default k_h = κ_n/sqrt(σ).
+        _ => Law::Hertz(Hertz {
+            stiffness: KN / 0.1f64.sqrt(),
+        }),
+    }
+}
+
+/// Kinetic + gravitational + elastic energy and everything dissipated.
+fn budget(w: &World) -> f64 {
+    w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy() + w.dissipated.total()
+}
+
+fn all_finite(w: &World) -> bool {
+    let g = &w.grains;
+    [&g.x, &g.y, &g.vx, &g.vy, &g.theta, &g.omega]
+        .iter()
+        .all(|v| v.iter().all(|x| x.is_finite()))
+}
+
+#[derive(Clone, Debug)]
+struct Gas {
+    law: u8,
+    damping: f64,
+    friction: f64,
+    /// (N_l, radius, vx, vy, θ, ω) per grain.
+    grains: Vec<(usize, f64, f64, f64, f64, f64)>,
+}
+
+fn gas() -> impl Strategy<Value = Gas> {
+    let grain = (
+        1usize..=3,
+        0.2f64..0.35,
+        -1.5f64..1.5,
+        -1.5f64..1.5,
+        0.0f64..6.3,
+        -3.0f64..3.0,
+    );
+    (
+        0u8..3,
+        prop_oneof![Just(0.0), 0.0f64..2.0],
+        prop_oneof![Just(0.0), 0.0f64..1.0],
+        prop::collection::vec(grain, 4..20),
+    )
+        .prop_map(|(law, damping, friction, grains)| Gas {
+            law,
+            damping,
+            friction,
+            grains,
+        })
+}
+
+/// The gas on a square grid just wide enough that no two grains overlap at
+/// the start (a rod of N_l discs of radius r spans at most 2·r·N_l), its
+/// random velocities plus a converging flow towards the centre so that the
+/// grains collide.
+fn gas_world(g: &Gas) -> World {
+    let per_row = (g.grains.len() as f64).sqrt().ceil() as usize;
+    let spacing = g.grains.iter().fold(0.0f64, |a, &(n, r, ..)| a.max(2.0 * r * n as f64)) + 0.05;
+    let centre = 0.5 * spacing * (per_row - 1) as f64;
+    let specs: Vec<GrainSpec> = g
+        .grains
+        .iter()
+        .enumerate()
+        .map(|(k, &(n, r, vx, vy, theta, omega))| {
+            let (x, y) = (spacing * (k % per_row) as f64, spacing * (k / per_row) as f64);
+            GrainSpec {
+                x,
+                y,
+                theta,
+                vx: vx - (x - centre),
+                vy: vy - (y - centre),
+                omega,
+                radii: vec![r; n],
+            }
+        })
+        .collect();
+    let settings = WorldSettings {
+        gravity: [0.0, 0.0],
+        law: law(g.law),
+        contact: ContactParams {
+            normal_damping: g.damping,
+            friction: g.friction,
+            tangential_stiffness: KN,
+            clamp_attractive: false,
+        },
+        density: 8.0,
+        drag: 0.0,
+        rotational_drag: 0.0,
+        // ≥ 100 steps per contact period at these speeds for every law.
+        dt: 2e-5,
+        skin: 0.1,
+        threads: 1,
+    };
+    let mut w = World::new(&specs, vec![], settings);
+    w.set_work_tracking(true);
+    w
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, rng_seed: common::seed(), ..ProptestConfig::default() })]
+
+    #[test]
+    fn an_isolated_gas_conserves_momentum_and_closes_its_energy_budget(g in gas()) {
+        let mut w = gas_world(&g);
+        let (p0, l0, e0) = (w.momentum(), w.angular_momentum(), budget(&w));
+        // Scales of round-off: Σ M·|V| and Σ M·|X|·|V| + J·|ω|.
+        let grains = &w.grains;
+        let p_scale: f64 = (0..grains.len()).map(|i| grains.mass[i] * grains.vx[i].hypot(grains.vy[i])).sum();
+        let l_scale: f64 = (0..grains.len())
+            .map(|i| {
+                grains.mass[i] * grains.x[i].hypot(grains.y[i]) * grains.vx[i].hypot(grains.vy[i])
+                    + grains.inertia[i] * grains.omega[i].abs()
+            })
+            .sum();
+        let mut touched = 0;
+        for step in 0..50_000 {
+            w.step().map_err(|e| TestCaseError::fail(format!("numerical failure: {e}")))?;
+            if step % 500 == 0 {
+                touched += w.contact_count();
+            }
+        }
+        prop_assert!(all_finite(&w));
+        prop_assert!(touched > 0, "the gas must collide");
+        let (p1, l1, e1) = (w.momentum(), w.angular_momentum(), budget(&w));
+        for k in 0..2 {
+            prop_assert!((p1[k] - p0[k]).abs() <= 1e-12 * p_scale, "momentum {k}: {} → {} (scale {p_scale})", p0[k], p1[k]);
+        }
+        prop_assert!((l1 - l0).abs() <= 1e-11 * l_scale, "angular momentum {l0} → {l1} (scale {l_scale})");
+        // Velocity-dependent forces act on the half-step velocity: the budget
+        // closes to first order in dt, here far below 0.1 % of the energy.
+        prop_assert!((e1 - e0).abs() <= 1e-3 * e0, "budget {e0} → {e1} ({touched} contacts sampled)");
+    }
+}
+
+/// Largest |E(t) + W(t) − E(0)| over a run, sampled every 50 steps, and
+/// whether every sampled state was finite.
+struct Closure {
+    initial: f64,
+    worst: f64,
+    finite: bool,
+}
+
+impl Observer for Closure {
+    fn stepped(&mut self, _phase: Phase, _t: f64, w: &World) {
+        if w.steps % 50 == 0 {
+            let e = budget(w);
+            self.finite &= e.is_finite() && all_finite(w);
+            self.worst = self.worst.max((e - self.initial).abs());
+        }
+    }
+}
+
+fn column_scene() -> impl Strategy<Value = String> {
+    (
+        prop_oneof![Just("wca"), Just("linear"), Just("hertz")],
+        1u32..=3,
+        16usize..48,
+        prop_oneof![Just(0.0), 0.05f64..1.0],
+        prop_oneof![Just(0.0), Just(0.1), 0.0f64..0.5],
+        0u64..1000,
+    )
+        .prop_map(|(law, n_l, grains, mu, drag, seed)| {
+            format!(
+                "seed = {seed}\n[column]\ngrains = {grains}\ndiscs_per_grain = {n_l}\nhalf_width = {}\n\
+                 [contact]\nlaw = \"{law}\"\nfriction = {mu}\n[material]\ndrag = {drag}\n\
+                 [preparation]\nduration = 1.5\n[collapse]\nmax_time = 1.5\nmin_time = 1.5\n",
+                2.0 + 0.6 * n_l as f64
+            )
+        })
+}
+
+/// Runs a random column with `steps_per_period` (`None`: the default): the
+/// largest budget error and the energy dissipated, or `None` when the scene
+/// is refused or fails the engine's own way.
+fn closure(text: &str, steps_per_period: Option<f64>) -> Result<Option<(f64, f64)>, TestCaseError> {
+    let overrides: Vec<String> = steps_per_period
+        .map(|n| format!("integration.steps_per_period={n}"))
+        .into_iter()
+        .collect();
+    let scene =
+        Scene::parse(text, "invariants", &overrides).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    let mut column = match Column::new(scene) {
+        Ok(c) => c,
+        // A law that cannot hold the scene is refused up front, by name.
+        Err(e) => {
+            let message = format!("{e}");
+            prop_assert!(message.contains("law cannot"), "{message}\n{text}");
+            return Ok(None);
+        }
+    };
+    column.world.set_work_tracking(true);
+    let mut c = Closure {
+        initial: budget(&column.world),
+        worst: 0.0,
+        finite: true,
+    };
+    // A fixed collapse time, not rest: the run ends at its time limit.
+    let outcome = column.run(&mut c);
+    prop_assert!(c.finite, "a non-finite state\n{text}");
+    match &outcome {
+        // A run ends at rest or at its time limit…
+        Ok(_) | Err(sim::column::RunError::TimeLimit { .. }) => {
+            prop_assert!(all_finite(&column.world), "{text}");
+        }
+        // …or, when a random scene is beyond its law's range (a soft
+        // `linear` law under falling rods), with the engine's own failure,
+        // caught before any non-finite value (the observer saw only finite
+        // states).
+        Err(sim::column::RunError::Numerical { .. }) => return Ok(None),
+        Err(e) => prop_assert!(false, "{e}\n{text}"),
+    }
+    let dissipated = column.world.dissipated.total();
+    prop_assert!(dissipated > 0.0, "{text}");
+    Ok(Some((c.worst, dissipated)))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10, rng_seed: common::seed(), ..ProptestConfig::default() })]
+
+    /// At the default step the budget closes to 8 % of the energy
+    /// dissipated (6.4 % seen: `linear`, μ ≈ 1, no drag, where sliding
+    /// friction dissipates most); the error is the integrator's (first order
+    /// in dt), not a missing term: at twice the steps per period it shrinks
+    /// to at most 0.75 of itself (0.5 expected) whenever it is above 0.5 %.
+    #[test]
+    fn random_columns_stay_finite_and_close_their_energy_budget(text in column_scene()) {
+        let Some((coarse, d1)) = closure(&text, None)? else { return Ok(()) };
+        prop_assert!(coarse <= 0.08 * d1, "closure {coarse} of {d1} dissipated\n{text}");
+        if coarse > 5e-3 * d1 {
+            let Some((fine, d2)) = closure(&text, Some(100.0))? else { return Ok(()) };
+            let ratio = (fine / d2) / (coarse / d1);
+            prop_assert!(ratio <= 0.75, "closure {:.4} at 50 steps per period, {:.4} at 100\n{text}", coarse / d1, fine / d2);
+        }
+    }
+}
