@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Short-horizon work against precision: the small demo column is prepared
 # once, then its collapse is followed for about 0.1 time units from that
-# state at time steps m·dt0 (m = 1, 2, 4, 8, 16; dt0 the default the engine
-# chooses for the law) and compared with a reference at dt0/8, all runs
+# state at time steps m·dt0 (m = 1, 2, 4, 8, 16; dt0 the step the engine
+# chooses at 50 steps per contact period: the multiples keep their meaning
+# whatever the law's default) and compared with a reference at dt0/8, all runs
 # ending at the same time (a multiple of 16·dt0). Prints, per law and m, the
 # RMS and largest distance of the discs from the reference (length; the mean
 # diameter is 0.6) and the wall time. Over so short a horizon the flow has not
@@ -20,7 +21,7 @@ scene=data/scenes/small.toml
 for law in wca linear hertz; do
     # The default time step of this law for this column, as the engine prints it.
     dt0=$("$sim" run "$scene" --from "$dir/prep.h5" -o "$dir/probe.h5" --threads 1 --quiet \
-        --set "contact.law=\"$law\"" --set collapse.duration=1e-9 --set record.enabled=false 2>&1 |
+        --set "contact.law=\"$law\"" --set integration.steps_per_period=50 --set collapse.duration=1e-9 --set record.enabled=false 2>&1 |
         grep -o 'dt = [0-9.e+-]*' | head -1 | cut -d' ' -f3)
     horizon=$(awk -v d="$dt0" 'BEGIN { n = int(0.1 / (16 * d) + 0.5); if (n < 1) n = 1; printf "%.12e", n * 16 * d }')
     # Stop just short of the horizon: every step size lands on it within round-off.

@@ -31,7 +31,9 @@ for column in "${columns[@]}"; do
         stable=0
         default_dt=""
         for m in "${multiples[@]}"; do
-            sets=(--set "contact.law=\"$law\"" --set record.enabled=false)
+            # Multiples of the step at 50 steps per contact period (the engine's
+            # choice before the per-law defaults), so the table keeps its meaning.
+            sets=(--set "contact.law=\"$law\"" --set record.enabled=false --set integration.steps_per_period=50)
             if [ -n "$default_dt" ]; then
                 sets+=(--set "integration.dt=$(awk -v m="$m" -v d="$default_dt" 'BEGIN { printf "%.6e", m * d }')")
             fi

@@ -90,7 +90,7 @@ pub fn measure(rec: &Recording) -> anyhow::Result<RunRow> {
 pub fn convergence(runs: &[RunRow]) -> Option<String> {
     let key = |r: &RunRow| {
         let mut s = r.scene.clone();
-        s.integration.steps_per_period = 0.0;
+        s.integration.steps_per_period = None;
         s.column.grains = 0;
         s.column.half_width = 0.0;
         s.run.threads = 0;
@@ -108,7 +108,7 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
             }
             let (sa, sb) = (&a.summary, &b.summary);
             let same_column = a.scene.column.grains == b.scene.column.grains && sa.half_width == sb.half_width;
-            if same_column && a.scene.integration.steps_per_period < b.scene.integration.steps_per_period {
+            if same_column && a.scene.steps_per_period() < b.scene.steps_per_period() {
                 dt_rows += &format!(
                     "| {} | {} | {} | {} → {} | {} | {} | {} |\n",
                     a.file,
@@ -121,7 +121,7 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
                     significant(rel(sa.rest_time, sb.rest_time), 2),
                 );
             }
-            let same_step = a.scene.integration.steps_per_period == b.scene.integration.steps_per_period;
+            let same_step = a.scene.steps_per_period() == b.scene.steps_per_period();
             if same_step && a.scene.column.grains < b.scene.column.grains {
                 // b's partner: the run of a's N nearest in a to b.
                 let nearest = runs
@@ -130,7 +130,7 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
                     .filter(|(r, k)| {
                         **k == keys[i]
                             && r.scene.column.grains == a.scene.column.grains
-                            && r.scene.integration.steps_per_period == a.scene.integration.steps_per_period
+                            && r.scene.steps_per_period() == a.scene.steps_per_period()
                     })
                     .min_by(|x, y| {
                         (x.0.summary.aspect_ratio - sb.aspect_ratio)

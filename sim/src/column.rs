@@ -175,7 +175,7 @@ impl Column {
                 let choice = timestep::choose(
                     &scene.contact.law(),
                     &load_estimate(scene, grains, region_height),
-                    scene.integration.steps_per_period,
+                    scene.steps_per_period(),
                 )
                 .map_err(RunError::Setup)?;
                 (choice.dt, Some(choice))

@@ -199,8 +199,9 @@ impl ColumnSettings {
 pub struct Integration {
     /// Fixed time step (time); chosen from the stiffest contact when absent.
     pub dt: Option<f64>,
-    /// Steps per contact period when dt is chosen.
-    pub steps_per_period: f64,
+    /// Steps per contact period of the stiffest expected contact when dt is
+    /// chosen; absent: the law's default ([`timestep::default_steps_per_period`]).
+    pub steps_per_period: Option<f64>,
     /// Neighbour-list skin (length).
     pub skin: f64,
 }
@@ -209,7 +210,7 @@ impl Default for Integration {
     fn default() -> Self {
         Integration {
             dt: None,
-            steps_per_period: 50.0,
+            steps_per_period: None,
             skin: 0.2,
         }
     }
@@ -465,11 +466,6 @@ impl Scene {
             ("contact.normal_damping", c.normal_damping, Range::NonNegative),
             ("contact.friction", c.friction, Range::NonNegative),
             ("column.half_width", self.column.half_width, Range::Positive),
-            (
-                "integration.steps_per_period",
-                self.integration.steps_per_period,
-                Range::AtLeast(5.0),
-            ),
             ("integration.skin", self.integration.skin, Range::Positive),
             ("preparation.min_time", self.preparation.min_time, Range::NonNegative),
             ("preparation.max_time", self.preparation.max_time, Range::Positive),
@@ -502,6 +498,11 @@ impl Scene {
                 Range::Fraction,
             ),
             ("integration.dt", self.integration.dt, Range::Positive),
+            (
+                "integration.steps_per_period",
+                self.integration.steps_per_period,
+                Range::AtLeast(5.0),
+            ),
             ("preparation.duration", self.preparation.duration, Range::Positive),
             ("collapse.duration", self.collapse.duration, Range::Positive),
         ];
@@ -592,6 +593,13 @@ impl Scene {
     /// α_r as set, or α.
     pub fn rotational_drag(&self) -> f64 {
         self.material.rotational_drag.unwrap_or(self.material.drag)
+    }
+
+    /// Steps per contact period as set, or the law's default.
+    pub fn steps_per_period(&self) -> f64 {
+        self.integration
+            .steps_per_period
+            .unwrap_or(crate::timestep::default_steps_per_period(self.contact.law))
     }
 }
 

@@ -8,7 +8,24 @@
 use std::f64::consts::PI;
 use std::fmt;
 
-use crate::law::Law;
+use crate::law::{Law, LawKind};
+
+/// The default number of steps per contact period T of the stiffest
+/// expected contact, per law, from the work–precision study
+/// (`bench/work_precision.sh`, docs/PERFORMANCE.md): the largest multiple m
+/// ≥ 1 of the step at 50 per period whose runout shows no bias above 1 %
+/// and no scatter beyond the flow's chaos floor, whose energy budget closes
+/// to 1 %, and which is at most half the largest stable multiple. `wca`:
+/// m = 4, 12.5 steps (its stiffness is taken at the deepest overlap the
+/// static load implies, far stiffer than a typical contact); `linear`:
+/// m = 1, 50 steps (at m = 2 the budget closes only to 1.3 %); `hertz`: 50
+/// (not measured).
+pub fn default_steps_per_period(law: LawKind) -> f64 {
+    match law {
+        LawKind::Wca => 12.5,
+        LawKind::Linear | LawKind::Hertz => 50.0,
+    }
+}
 
 /// What the scene implies for the stiffest contact.
 #[derive(Clone, Copy, Debug)]

@@ -195,16 +195,21 @@ fn column_scene() -> impl Strategy<Value = String> {
         })
 }
 
-/// Runs a random column with `steps_per_period` (`None`: the default): the
-/// largest budget error and the energy dissipated, or `None` when the scene
-/// is refused or fails the engine's own way.
-fn closure(text: &str, steps_per_period: Option<f64>) -> Result<Option<(f64, f64)>, TestCaseError> {
-    let overrides: Vec<String> = steps_per_period
-        .map(|n| format!("integration.steps_per_period={n}"))
-        .into_iter()
-        .collect();
-    let scene =
-        Scene::parse(text, "invariants", &overrides).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+/// Runs a random column at the default step, or at half of it when
+/// `refined` (twice the law's steps per contact period): the largest budget
+/// error and the energy dissipated, or `None` when the scene is refused or
+/// fails the engine's own way.
+fn closure(text: &str, refined: bool) -> Result<Option<(f64, f64)>, TestCaseError> {
+    let parse = |overrides: &[String]| {
+        Scene::parse(text, "invariants", overrides).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))
+    };
+    let mut scene = parse(&[])?;
+    if refined {
+        scene = parse(&[format!(
+            "integration.steps_per_period={}",
+            2.0 * scene.steps_per_period()
+        )])?;
+    }
     let mut column = match Column::new(scene) {
         Ok(c) => c,
         // A law that cannot hold the scene is refused up front, by name.
@@ -250,12 +255,12 @@ proptest! {
     /// to at most 0.75 of itself (0.5 expected) whenever it is above 0.5 %.
     #[test]
     fn random_columns_stay_finite_and_close_their_energy_budget(text in column_scene()) {
-        let Some((coarse, d1)) = closure(&text, None)? else { return Ok(()) };
+        let Some((coarse, d1)) = closure(&text, false)? else { return Ok(()) };
         prop_assert!(coarse <= 0.08 * d1, "closure {coarse} of {d1} dissipated\n{text}");
         if coarse > 5e-3 * d1 {
-            let Some((fine, d2)) = closure(&text, Some(100.0))? else { return Ok(()) };
+            let Some((fine, d2)) = closure(&text, true)? else { return Ok(()) };
             let ratio = (fine / d2) / (coarse / d1);
-            prop_assert!(ratio <= 0.75, "closure {:.4} at 50 steps per period, {:.4} at 100\n{text}", coarse / d1, fine / d2);
+            prop_assert!(ratio <= 0.75, "closure {:.4} at the default step, {:.4} at half of it\n{text}", coarse / d1, fine / d2);
         }
     }
 }

@@ -106,9 +106,12 @@ fn the_report_compares_time_steps_and_sizes() {
         &sweep,
         format!(
             "base = \"{}\"\n[set]\n\"column.grains\" = 40\n\"rest.speed\" = 0.1\n\"rest.kinetic_energy\" = 1e-4\n\
-             [[grid]]\n\"integration.steps_per_period\" = [50.0, 100.0]\n\"column.half_width\" = [3.0]\n\
+             [[grid]]\n\"integration.steps_per_period\" = [{n:?}, {n2:?}]\n\"column.half_width\" = [3.0]\n\
              [[grid]]\n\"column.grains\" = [80]\n\"column.half_width\" = [4.24]\n",
-            root.join("data/scenes/small.toml").display()
+            root.join("data/scenes/small.toml").display(),
+            // The study law's default step and half of it.
+            n = sim::timestep::default_steps_per_period(sim::law::LawKind::Wca),
+            n2 = 2.0 * sim::timestep::default_steps_per_period(sim::law::LawKind::Wca),
         ),
     )
     .unwrap();
