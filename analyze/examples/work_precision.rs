@@ -2,8 +2,9 @@
 //! of every time-step multiple m against the reference run of the same
 //! packing (the smallest m), over seeds, beside the chaos floor (the twin
 //! at 1.001·dt0 against dt0) and the wall time. Writes DIR/table.md and the
-//! work–precision figure DIR/work-precision.svg (runout error against wall
-//! time), and prints the table and the time-step rule's verdict.
+//! work–precision figures DIR/work-precision.svg/.png (runout error against
+//! wall time) and DIR/work-precision-closure.svg/.png (energy closure
+//! against wall time), and prints the table and the time-step rule's verdict.
 //!
 //! cargo run --release -p analyze --example work_precision -- DIR [LAW=LARGEST_STABLE_MULTIPLE…]
 
@@ -235,6 +236,7 @@ fn main() -> anyhow::Result<()> {
     md.push_str("| law | column | m | dt | collapse wall [s] | R∞/R0 error % | R∞/R0 signed % | front/R0 % | H∞/R0 % | time to rest % | energy closure (largest) | H0 % (preparation) | preparation wall [s] | completed |\n");
     md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     let mut figure = Vec::new();
+    let mut closure_figure = Vec::new();
     // Per law: m → (the runout differences of every seed of every column, all completed?),
     // and the chaos twins' differences.
     let mut verdict: BTreeMap<String, BTreeMap<u64, Pooled>> = BTreeMap::new();
@@ -243,6 +245,7 @@ fn main() -> anyhow::Result<()> {
         ms.sort_by(f64::total_cmp);
         let base = ms[0];
         let mut curve = Vec::new();
+        let mut closure_curve = Vec::new();
         let twins = differences(&runs, law, column, ("R_inf/R0", "collapse"), TWIN, 1.0);
         chaos_of.entry(law.clone()).or_default().extend(&twins);
         let chaos = spread(&twins);
@@ -256,6 +259,14 @@ fn main() -> anyhow::Result<()> {
             let preps = of("prep");
             let dt = collapses.first().map_or(f64::NAN, |r| r.dt);
             let wall = median(collapses.iter().filter(|r| r.exit == 0).map(|r| r.wall).collect());
+            // Cost per simulated time unit: the time to rest itself is chaotic.
+            let cost = median(
+                collapses
+                    .iter()
+                    .filter(|r| r.exit == 0)
+                    .filter_map(|r| Some(r.wall / r.values.get("rest_time [T]")?))
+                    .collect(),
+            );
             let prep_wall = median(preps.iter().filter(|r| r.exit == 0).map(|r| r.wall).collect());
             let other = if m == TWIN { 1.0 } else { base };
             let s: Vec<Option<Spread>> = QUANTITIES
@@ -294,8 +305,9 @@ fn main() -> anyhow::Result<()> {
             ));
             if m != base && m != TWIN {
                 if let Some(e) = s[0] {
-                    curve.push((wall, 100.0 * e.mean_abs));
+                    curve.push((cost, 100.0 * e.mean_abs));
                 }
+                closure_curve.push((cost, 100.0 * closure));
                 let entry =
                     verdict
                         .entry(law.clone())
@@ -312,6 +324,10 @@ fn main() -> anyhow::Result<()> {
         figure.push(Series {
             name: format!("{law}, {column}"),
             points: curve,
+        });
+        closure_figure.push(Series {
+            name: format!("{law}, {column}"),
+            points: closure_curve,
         });
         if let Some(c) = chaos {
             let walls: Vec<f64> = figure.last().unwrap().points.iter().map(|p| p.0).collect();
@@ -392,17 +408,31 @@ fn main() -> anyhow::Result<()> {
     }
     let table = dir.join("table.md");
     std::fs::write(&table, &md)?;
-    let svg = dir.join("work-precision.svg");
-    log_log_chart(
-        &svg,
-        "Runout error against run time (collapse from one packing, per law and column)",
-        (
-            "wall time of the collapse [s], one thread",
-            "mean |ΔR∞/R0| over seeds [%]",
-        ),
-        &figure,
-    )?;
+    for ext in ["svg", "png"] {
+        log_log_chart(
+            &dir.join(format!("work-precision.{ext}")),
+            "Runout error against run time (collapse from one packing)",
+            (
+                "wall time per simulated time unit [s], one thread",
+                "mean |ΔR∞/R0| over seeds [%]",
+            ),
+            &figure,
+        )?;
+        log_log_chart(
+            &dir.join(format!("work-precision-closure.{ext}")),
+            "Energy-budget closure against run time",
+            (
+                "wall time per simulated time unit [s], one thread",
+                "largest closure error [%]",
+            ),
+            &closure_figure,
+        )?;
+    }
     print!("{md}");
-    println!("wrote {} and {}", table.display(), svg.display());
+    println!(
+        "wrote {} and work-precision(-closure).svg/.png in {}",
+        table.display(),
+        dir.display()
+    );
     Ok(())
 }

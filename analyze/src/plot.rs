@@ -153,11 +153,15 @@ where
         .x_desc(x_label)
         .y_desc(y_label)
         .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .x_label_formatter(&|v| crate::table::significant(*v, 2))
+        .y_label_formatter(&|v| crate::table::significant(*v, 2))
         .draw()
         .map_err(err)?;
     for (k, s) in series.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
-        let points: Vec<(f64, f64)> = s.points.iter().filter(positive).copied().collect();
+        let mut points: Vec<(f64, f64)> = s.points.iter().filter(positive).copied().collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
             .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))
             .map_err(err)?
