@@ -10,7 +10,8 @@
 //! REPEATS times (default 5; any KEY=VALUE argument overrides the scene) from the same state and prints the median
 //! particle-steps per second, the per-phase breakdown of the median run,
 //! the neighbour-list builds, and a checksum of the final state (equal
-//! checksums: bit-identical trajectories).
+//! checksums: bit-identical trajectories). With `STEP_RATE_WALLS=keep` in
+//! the environment the side walls stay (for the cost of wall work).
 
 use std::path::Path;
 use std::time::Instant;
@@ -33,8 +34,10 @@ fn main() -> anyhow::Result<()> {
     let recording = schemas::Recording::open(Path::new(&args[1]))?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let mut column = Column::from_recording(scene, &recording, None)?;
-    column.world.remove_wall("left wall");
-    column.world.remove_wall("right wall");
+    if std::env::var("STEP_RATE_WALLS").as_deref() != Ok("keep") {
+        column.world.remove_wall("left wall");
+        column.world.remove_wall("right wall");
+    }
     let start = column.world.clone();
     let mut runs = Vec::new();
     for _ in 0..repeats {
