@@ -75,14 +75,19 @@ impl NeighbourList {
         let n = x.len();
         self.builds += 1;
         let r_max = radius.iter().copied().fold(0.0, f64::max);
+        // The grid spans the finite positions: a non-finite one (a step
+        // about to fail its checks) must not make the grid infinite; it
+        // lands in an edge cell and touches nothing.
         let (mut x_min, mut x_max, mut y_min, mut y_max) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for i in 0..n {
-            x_min = x_min.min(x[i]);
-            x_max = x_max.max(x[i]);
-            y_min = y_min.min(y[i]);
-            y_max = y_max.max(y[i]);
+            if x[i].is_finite() && y[i].is_finite() {
+                x_min = x_min.min(x[i]);
+                x_max = x_max.max(x[i]);
+                y_min = y_min.min(y[i]);
+                y_max = y_max.max(y[i]);
+            }
         }
-        if n == 0 {
+        if x_min > x_max {
             (x_min, x_max, y_min, y_max) = (0.0, 0.0, 0.0, 0.0);
         }
         // Cells at least as wide as the largest interaction range, enlarged
@@ -90,8 +95,9 @@ impl NeighbourList {
         let mut cell = 2.0 * r_max + self.skin;
         let (mut nx, mut ny);
         loop {
-            nx = ((x_max - x_min) / cell) as usize + 1;
-            ny = ((y_max - y_min) / cell) as usize + 1;
+            // Capped so that a far-flung disc cannot overflow the count.
+            nx = ((x_max - x_min) / cell).min(1e15) as usize + 1;
+            ny = ((y_max - y_min) / cell).min(1e15) as usize + 1;
             if nx.saturating_mul(ny) <= 4 * n + 64 {
                 break;
             }

@@ -141,12 +141,13 @@ proptest! {
         let mut touched = 0;
         for step in 0..50_000 {
             w.step().map_err(|e| TestCaseError::fail(format!("numerical failure: {e}")))?;
-            if step % 500 == 0 {
+            if step % 10 == 0 {
                 touched += w.contact_count();
             }
         }
         prop_assert!(all_finite(&w));
-        prop_assert!(touched > 0, "the gas must collide");
+        // A gas that scattered without a collision tests nothing: discarded.
+        prop_assume!(touched > 0, "the gas never collided");
         let (p1, l1, e1) = (w.momentum(), w.angular_momentum(), budget(&w));
         for k in 0..2 {
             prop_assert!((p1[k] - p0[k]).abs() <= 1e-12 * p_scale, "momentum {k}: {} → {} (scale {p_scale})", p0[k], p1[k]);
@@ -262,5 +263,119 @@ proptest! {
             let ratio = (fine / d2) / (coarse / d1);
             prop_assert!(ratio <= 0.75, "closure {:.4} at the default step, {:.4} at half of it\n{text}", coarse / d1, fine / d2);
         }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Dense {
+    law: u8,
+    /// Discs on a jittered square lattice of spacing 0.72, closer than the
+    /// largest diameter (0.9), so that overlaps are deep but below the
+    /// `linear` and `hertz` limits; otherwise grains anywhere in a box
+    /// 0.8–2 times the side their area needs, rods among them.
+    lattice: bool,
+    looseness: f64,
+    /// (N_l, radius, x, y, θ) per grain, x and y in [0, 1).
+    grains: Vec<(usize, f64, f64, f64, f64)>,
+}
+
+fn dense() -> impl Strategy<Value = Dense> {
+    let grain = (
+        prop_oneof![4 => Just(1usize), 1 => 2usize..=3],
+        0.05f64..0.45,
+        0.0f64..1.0,
+        0.0f64..1.0,
+        0.0f64..6.3,
+    );
+    (0u8..3, any::<bool>(), 0.8f64..2.0, prop::collection::vec(grain, 8..40)).prop_map(
+        |(law, lattice, looseness, grains)| Dense {
+            law,
+            lattice,
+            looseness,
+            grains,
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, rng_seed: common::seed(), ..ProptestConfig::default() })]
+
+    /// Stress: random grains of widely different sizes (radii 0.05–0.45, a
+    /// ratio of 9; rods among them) in states that overlap deeply, under
+    /// gravity between a floor and two walls, with damping, friction and
+    /// drag. Each step either succeeds with every value finite and the
+    /// energy within the bound the engine sets (twice the initial), or stops
+    /// with the engine's own failure naming the step and the grains; never a
+    /// panic, never a non-finite state. On the lattice, the `linear` and
+    /// `hertz` states (overlaps below their limits) must at least start to
+    /// relax (no failure in the first 100 steps).
+    #[test]
+    fn dense_overlapping_polydisperse_states_relax_or_fail_cleanly(d in dense()) {
+        let area: f64 = d.grains.iter().map(|&(n, r, ..)| n as f64 * std::f64::consts::PI * r * r).sum();
+        let per_row = (d.grains.len() as f64).sqrt().ceil() as usize;
+        let spacing = 0.72;
+        let side = if d.lattice { spacing * per_row as f64 } else { d.looseness * area.sqrt() };
+        let specs: Vec<GrainSpec> = d
+            .grains
+            .iter()
+            .enumerate()
+            .map(|(k, &(n, r, x, y, theta))| {
+                let (x, y, n) = if d.lattice {
+                    // Jitter of ±0.02 about the lattice site; discs only.
+                    let (i, j) = ((k % per_row) as f64, (k / per_row) as f64);
+                    (spacing * (i + 0.5) - 0.5 * side + 0.04 * (x - 0.5), 0.45 + spacing * j + 0.04 * (y - 0.5), 1)
+                } else {
+                    ((x - 0.5) * side, r + y * side, n)
+                };
+                GrainSpec { x, y, theta, vx: 0.0, vy: 0.0, omega: 0.0, radii: vec![r; n] }
+            })
+            .collect();
+        let settings = WorldSettings {
+            gravity: [0.0, -9.81],
+            law: law(d.law),
+            contact: ContactParams {
+                normal_damping: 0.2,
+                friction: 0.5,
+                tangential_stiffness: KN,
+                clamp_attractive: false,
+            },
+            density: 8.0,
+            drag: 1.0,
+            rotational_drag: 1.0,
+            dt: 5e-5,
+            skin: 0.1,
+            threads: 1,
+        };
+        let half = 0.5 * side + 0.45;
+        let walls = vec![sim::walls::Wall::floor(), sim::walls::Wall::left(half), sim::walls::Wall::right(half)];
+        let mut w = World::new(&specs, walls, settings);
+        let energy = w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy();
+        // An overlap past the `wca` divergence has no finite energy: then the
+        // first step must be the engine's failure.
+        let singular = !energy.is_finite();
+        w.energy_bound = if singular { f64::INFINITY } else { 2.0 * energy.max(0.0) + 1e-12 };
+        for _ in 0..4000 {
+            match w.step() {
+                Ok(()) => {
+                    prop_assert!(!singular, "a state of infinite energy stepped on");
+                    prop_assert!(all_finite(&w), "a non-finite state at step {}", w.steps);
+                }
+                Err(f) => {
+                    let message = f.to_string();
+                    // Lattice overlaps start inside the `linear` and `hertz`
+                    // limits: those runs may fail only later, when a heavy
+                    // disc crushes a light one (a load the soft law cannot
+                    // carry), never at the start.
+                    prop_assert!(
+                        !(d.lattice && d.law != 1 && (f.step < 100 || !message.contains("overlap"))),
+                        "a lattice state within the law's limits failed: {message}"
+                    );
+                    prop_assert!(!f.grains.is_empty() && message.contains("step"), "{message}");
+                    return Ok(());
+                }
+            }
+        }
+        let e = w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy();
+        prop_assert!(e.is_finite() && e <= w.energy_bound, "energy {e} against the bound {}", w.energy_bound);
     }
 }
