@@ -114,6 +114,20 @@ where
     Ok(())
 }
 
+/// (x0, x1, y0, y1) spanning the points with both coordinates positive and
+/// finite; (`lo`, 10, `lo`, 10) when there are none.
+fn log_bounds(points: impl Iterator<Item = (f64, f64)>, lo: f64) -> (f64, f64, f64, f64) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (x, y) in points.filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite()) {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if x0 > x1 {
+        (lo, 10.0, lo, 10.0)
+    } else {
+        (x0, x1, y0, y1)
+    }
+}
+
 /// A chart of named curves (points joined by lines) on log–log axes, to
 /// `path` (`.png` or `.svg`); points with a non-positive coordinate are left
 /// out. For work against precision: error against cost.
@@ -134,13 +148,7 @@ where
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("{e}");
     root.fill(&WHITE).map_err(err)?;
     let positive = |p: &&(f64, f64)| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in series.iter().flat_map(|s| s.points.iter()).filter(positive) {
-        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-    }
-    if x0 > x1 {
-        (x0, x1, y0, y1) = (1.0, 10.0, 1.0, 10.0);
-    }
+    let (x0, x1, y0, y1) = log_bounds(series.iter().flat_map(|s| s.points.iter().copied()), 1.0);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 24))
         .margin(15)
@@ -220,13 +228,7 @@ where
     for &(c, p, lo, hi, _) in groups.iter().flat_map(|g| g.lines.iter()) {
         pts.extend([(lo, c * lo.powf(p)), (hi, c * hi.powf(p))]);
     }
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in pts.iter().filter(|p| p.0 > 0.0 && p.1 > 0.0) {
-        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-    }
-    if x0 > x1 {
-        (x0, x1, y0, y1) = (0.1, 10.0, 0.1, 10.0);
-    }
+    let (x0, x1, y0, y1) = log_bounds(pts.into_iter(), 0.1);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 24))
         .margin(15)
