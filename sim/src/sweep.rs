@@ -288,7 +288,10 @@ impl RunState {
 }
 
 /// The state of `run` in `dir`: completed only when its recording says
-/// so and holds this very scene (thread counts aside).
+/// so and holds this very scene — thread counts aside, and time limits
+/// (`preparation.max_time`, `collapse.max_time`) at least as long as the
+/// recorded ones: a run that came to rest within its limit would have
+/// ended the same way under a longer one (runs are deterministic).
 pub fn state(run: &Run, dir: &Path) -> RunState {
     let path = run.recording(dir);
     if !path.exists() {
@@ -305,6 +308,13 @@ pub fn state(run: &Run, dir: &Path) -> RunState {
         let mut wanted = run.scene.clone();
         recorded.run.threads = 0;
         wanted.run.threads = 0;
+        let longer = |recorded: &mut f64, wanted: f64| {
+            if wanted >= *recorded {
+                *recorded = wanted;
+            }
+        };
+        longer(&mut recorded.preparation.max_time, wanted.preparation.max_time);
+        longer(&mut recorded.collapse.max_time, wanted.collapse.max_time);
         recorded == wanted
     });
     if same {

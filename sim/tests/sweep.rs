@@ -65,6 +65,25 @@ fn the_miniature_sweep_runs_resumes_and_splits_into_indices() {
     assert!(err.contains("0 to do, 4 already completed"), "{err}");
     assert_eq!((0..4).map(modified).collect::<Vec<_>>(), before);
 
+    // A longer time limit keeps the completed runs (they came to rest within
+    // the shorter one); a shorter limit does not.
+    let limited = |limit: f64| {
+        let text = std::fs::read_to_string(mini())
+            .unwrap()
+            .replace("[set]\n", &format!("[set]\n\"collapse.max_time\" = {limit:?}\n"))
+            .replace(
+                "\"../scenes/",
+                &format!("\"{}/../data/scenes/", env!("CARGO_MANIFEST_DIR")),
+            );
+        let path = std::env::temp_dir().join(format!("sim-sweep-{}-limit-{limit}.toml", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let (_, list, _) = sweep(&[&limited(1000.0), "--list"], &local);
+    assert_eq!(list.matches("  completed").count(), 4, "{list}");
+    let (_, list, _) = sweep(&[&limited(0.5), "--list"], &local);
+    assert_eq!(list.matches("completed with another scene").count(), 4, "{list}");
+
     // A run whose recording is not completed is run again.
     std::fs::write(local.join("run-0002.h5"), "damaged").unwrap();
     let (_, list, _) = sweep(&[&mini(), "--list"], &local);
