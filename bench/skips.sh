@@ -6,8 +6,12 @@
 # tangential history, no tangential force), drag-free (α = α_r = 0: the
 # plain Verlet path), both, and with the side walls kept (wall work on every
 # disc every step; the column then stands instead of spreading, so its list
-# is rebuilt less often). One thread; the configurations alternate, ROUNDS
-# times (3), and each reports the fastest of its median rates.
+# is rebuilt less often). The dynamics differ between configurations (a
+# frictionless or drag-free column spreads faster, so its list is rebuilt
+# more often): the per-phase costs say what each skip itself saves (drag:
+# the integration phase; friction: the force phase). One thread; the
+# configurations alternate, ROUNDS times (3), and each reports the fastest
+# of its median rates.
 #
 #   bash bench/skips.sh              (about 3 minutes)
 set -euo pipefail
@@ -32,18 +36,19 @@ for ((round = 0; round < rounds; round++)); do
         out=$(STEP_RATE_WALLS=$walls target/release/examples/step_rate "$scene" "$prep" 1000 1 5 $sets)
         rate=$(grep -o '= [0-9.]* M particle' <<<"$out" | cut -d' ' -f2)
         builds=$(grep -o 'list builds [0-9]*' <<<"$out" | cut -d' ' -f3)
+        phases=$(grep -o 'integration [0-9.]*, neighbour [0-9.]*, forces [0-9.]*' <<<"$out" | tr -d ',' | awk '{ print $2 "|" $4 "|" $6 }')
         if [ -z "${best[$name]:-}" ] || awk -v a="$rate" -v b="${best[$name]%% *}" 'BEGIN { exit !(a > b) }'; then
-            best[$name]="$rate $builds"
+            best[$name]="$rate $builds $phases"
         fi
     done
 done
 base=${best["everything on"]%% *}
 {
-    echo "| configuration | M particle-steps/s (1 thread) | against everything on | list builds per 1000 steps |"
-    echo "|---|---|---|---|"
+    echo "| configuration | M particle-steps/s (1 thread) | against everything on | list builds per 1000 steps | ns per particle-step: integration | neighbour search | forces |"
+    echo "|---|---|---|---|---|---|---|"
     for c in "${configs[@]}"; do
         name=${c%%|*}
-        read -r rate builds <<<"${best[$name]}"
-        awk -v n="$name" -v r="$rate" -v b="$base" -v l="$builds" 'BEGIN { printf "| %s | %.2f | %+.1f %% | %s |\n", n, r, 100 * (r / b - 1), l }'
+        read -r rate builds phases <<<"${best[$name]}"
+        awk -v n="$name" -v r="$rate" -v b="$base" -v l="$builds" -v p="$phases" 'BEGIN { printf "| %s | %.2f | %+.1f %% | %s | %s |\n", n, r, 100 * (r / b - 1), l, p }'
     done
 } | tee "$dir/table.md"
