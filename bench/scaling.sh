@@ -2,12 +2,14 @@
 # Scaling: cost per particle-step against the number of discs N (10^3 to
 # 10^5), one thread and two, memory per disc, and rods against discs per
 # disc. Each column is the benchmark's `linear` column
-# (data/scenes/bench-linear.toml) with N discs and R0 scaled as sqrt(N) (the
-# same aspect ratio, a ≈ 0.87), prepared to rest once; the step rate is then
-# measured on its collapse by the `step_rate` example (median of 5 repeats
-# of a fixed number of steps, about 2·10^7 particle-steps each). Rods: the
-# same disc counts as N/5 rods of 5 discs (R0 from the rods' looser packing,
-# a ≈ 5). Memory: the peak resident size of `sim run` for the preparation
+# (data/scenes/bench-linear.toml) with N discs and R0 = N/100, so that its
+# height, and with it the load the soft `linear` law must carry, stays that
+# of the 1000-disc column (a ≈ 0.6 at 10^3, falling as 1/N; the cost per
+# particle-step depends on the packing, not on a), prepared to rest once;
+# the step rate is then measured on its collapse by the `step_rate` example
+# (median of 5 repeats of a fixed number of steps, about 2·10^7
+# particle-steps each). Rods: the same disc counts as N/5 rods of 5 discs
+# on the same R0 (a layer about twice as tall: rods pack loosely). Memory: the peak resident size of `sim run` for the preparation
 # (`/usr/bin/time -v`), whose growth per disc between sizes is the memory per
 # disc.
 #
@@ -33,8 +35,7 @@ table="$dir/table.md"
 for n in "${sizes[@]}"; do
     for shape in 1 5; do
         grains=$((n / shape))
-        # R0 = 20 at 2000 discs; rods: R0 = 20 at 2000 rods of 5 (a ≈ 5).
-        r0=$(awk -v g="$grains" 'BEGIN { printf "%.3f", 20 * sqrt(g / 2000) }')
+        r0=$(awk -v n="$n" 'BEGIN { printf "%.3f", n / 100 }')
         sets=(--set "column.grains=$grains" --set "column.discs_per_grain=$shape" --set "column.half_width=$r0")
         prep="$dir/prep-$n-$shape.h5"
         /usr/bin/time -v "$sim" run "$scene" "${sets[@]}" --set collapse.duration=1e-9 \
