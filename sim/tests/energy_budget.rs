@@ -44,14 +44,16 @@ fn closure(scene: &str, extra: &[&str]) -> (f64, f64, sim::world::DissipatedEner
 
 const SCENE: &str = "seed = 3\n[column]\ngrains = 120\nhalf_width = 4.0\n[preparation]\nduration = 3.0\n";
 
-/// The study's law at the default time step: the budget closes to 0.5 %
-/// of the energy dissipated (0.13 % seen).
+/// The study's law at the default time step: the budget closes to 1 % of
+/// the energy dissipated — the bound the rule for the default step imposes
+/// (docs/PERFORMANCE.md). Seen: 0.52 % at the default 12.5 steps per
+/// period, 0.13 % at the former 50 (the error is first order in dt).
 #[test]
 fn budget_closes_for_the_study_law_with_friction_damping_and_drag() {
     let (worst, dissipated, parts) = closure(SCENE, &[]);
     eprintln!("wca: worst closure {worst:.3e} of {dissipated:.3e} dissipated ({parts:?})");
     assert!(parts.normal_damping > 0.0 && parts.friction > 0.0 && parts.drag > 0.0 && parts.wall_removal > 0.0);
-    assert!(worst < 5e-3 * dissipated, "closure {worst} against {dissipated}");
+    assert!(worst < 1e-2 * dissipated, "closure {worst} against {dissipated}");
 }
 
 /// Velocity-dependent forces act on the half-step velocity (MODEL.md §4),
