@@ -154,7 +154,10 @@ fn energy_budget_closes_in_the_recorded_file() {
         dissipated > 0.5 * (e0 - last.potential_gravity),
         "most energy is dissipated"
     );
-    assert!(worst < 5e-3 * dissipated);
+    // 1 %: the bound the default-step rule imposes (the closure is first
+    // order in dt; the wca default step is 4× the former one, which closed
+    // this budget to 0.13 %).
+    assert!(worst < 1e-2 * dissipated);
     std::fs::remove_dir_all(dir).ok();
 }
 
@@ -210,8 +213,8 @@ fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
     std::fs::remove_dir_all(dir).ok();
 }
 
-/// Starts a wca run of 150 discs that records often and flushes every
-/// 0.2 s, and waits until its file has existed for `at_least` (the writer
+/// Starts a wca run of 150 discs at 50 steps per contact period that
+/// records often and flushes every 0.2 s, and waits until its file has existed for `at_least` (the writer
 /// holds HDF5's file lock: the file cannot be opened while the run goes on).
 fn start_long_run(dir: &Path, at_least: Duration) -> (std::process::Child, PathBuf) {
     let scene = scene_file(dir);
@@ -224,6 +227,8 @@ fn start_long_run(dir: &Path, at_least: Duration) -> (std::process::Child, PathB
             "record.collapse.interval=0.05",
             "column.grains=150",
             "column.half_width=4.0",
+            // The former, 4× smaller step: the run must outlast the wait.
+            "integration.steps_per_period=50",
         ],
     )
     .stdout(std::process::Stdio::null())
