@@ -50,7 +50,14 @@ impl fmt::Display for NumericalFailure {
             "; grains involved: {}{more}. Likely cause: the time step dt = {:.3e} is too large for the stiffest contact; lower integration.dt or raise integration.steps_per_period",
             grains.join(", "),
             self.dt
-        )
+        )?;
+        if matches!(self.kind, FailureKind::Overlap { .. }) {
+            write!(
+                f,
+                ". If the time step chosen came with a warning that the law is soft for this load, the law is the cause, not the step: stiffen it or lower the load"
+            )?;
+        }
+        Ok(())
     }
 }
 

@@ -61,7 +61,37 @@ pub struct TimeStepChoice {
     pub overlap: f64,
     /// Static load carried by the most loaded contact (force).
     pub static_load: f64,
+    /// The law's overlap limit for a pair of the smallest discs (length):
+    /// δ* near it leaves no margin for a rare deeper contact.
+    pub overlap_limit: f64,
     pub steps_per_period: f64,
+}
+
+/// Fraction of the law's overlap limit above which δ* is reported as
+/// leaving too little margin: the deepest contacts of a large packing
+/// exceed the estimate, and the run then stops at the limit.
+pub const OVERLAP_MARGIN: f64 = 0.5;
+
+impl TimeStepChoice {
+    /// δ*/δ_limit.
+    pub fn overlap_fraction(&self) -> f64 {
+        self.overlap / self.overlap_limit
+    }
+
+    /// A warning when δ* exceeds [`OVERLAP_MARGIN`] of the limit: the law
+    /// is soft for the scene's load, whatever the step.
+    pub fn margin_warning(&self) -> Option<String> {
+        let f = self.overlap_fraction();
+        (f > OVERLAP_MARGIN).then(|| {
+            format!(
+                "the deepest expected overlap {:.3e} is {:.0} % of the law's limit {:.3e} (more than {:.0} %): the law is soft for this load, and a rarer, deeper contact may stop the run at the limit whatever the time step; stiffen the law (contact.normal_stiffness for linear, contact.hertz_stiffness for hertz) or lower the load (fewer grains, a wider column, lower drop)",
+                self.overlap,
+                100.0 * f,
+                self.overlap_limit,
+                100.0 * OVERLAP_MARGIN
+            )
+        })
+    }
 }
 
 impl fmt::Display for TimeStepChoice {
@@ -111,6 +141,51 @@ pub fn choose(law: &Law, load: &LoadEstimate, steps_per_period: f64) -> Result<T
         stiffness,
         overlap,
         static_load,
+        overlap_limit: law.overlap_limit(r, r),
         steps_per_period,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::law::{Linear, Wca};
+
+    /// The study's disc column at R0 = 20 (unit discs, g = 1, 2000 grains)
+    /// dropped from `drop` above the floor.
+    fn load(drop: f64) -> LoadEstimate {
+        let mass = PI / 6.0;
+        LoadEstimate {
+            lightest_disc: 0.5 * mass,
+            mean_grain: mass,
+            smallest_radius: 0.4,
+            grains: 2000,
+            gravity: 1.0,
+            half_width: 20.0,
+            mean_diameter: 1.0,
+            impact_speed: (2.0 * drop).sqrt(),
+        }
+    }
+
+    #[test]
+    fn the_study_law_carries_its_column_with_margin() {
+        let c = choose(&Law::Wca(Wca::new(1.0, 1.0)), &load(20.0), 12.5).unwrap();
+        assert!(c.overlap_fraction() < OVERLAP_MARGIN, "{c}");
+        assert!(c.margin_warning().is_none());
+        assert!((c.dt * 12.5 / c.period - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_soft_law_near_its_limit_is_reported_whatever_the_step() {
+        // Linear, κ_n chosen so that the static load (3·2000·m·g/40 ≈ 78.5)
+        // needs an overlap of 0.3 against the limit 0.4 (75 %).
+        let soft = Law::Linear(Linear { stiffness: 78.54 / 0.3 });
+        let c = choose(&soft, &load(0.0), 500.0).unwrap();
+        assert!((c.overlap_fraction() - 0.75).abs() < 0.01, "{c}");
+        let w = c.margin_warning().expect("a warning");
+        assert!(w.contains("75 %") && w.contains("contact.normal_stiffness"), "{w}");
+        // Ten times stiffer: 7.5 % of the limit, no warning.
+        let stiff = Law::Linear(Linear { stiffness: 785.4 / 0.3 });
+        assert!(choose(&stiff, &load(0.0), 50.0).unwrap().margin_warning().is_none());
+    }
 }

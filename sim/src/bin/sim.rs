@@ -339,7 +339,12 @@ fn run(args: RunArgs) -> ExitCode {
             threads
         );
         match &column.dt_choice {
-            Some(choice) => eprintln!("time step chosen: {choice}"),
+            Some(choice) => {
+                eprintln!("time step chosen: {choice}");
+                if let Some(w) = choice.margin_warning() {
+                    eprintln!("warning: {w}");
+                }
+            }
             None => eprintln!("time step fixed by the scene: dt = {:.4e}", w.settings().dt),
         }
         let prepared_from = args.from.as_ref().map(|p| match args.frame {
