@@ -50,6 +50,35 @@ impl Coefficients {
     }
 }
 
+/// The first kick's coefficients of every grain as separate arrays
+/// (structure of arrays), so that the kick–drift loop reads them with
+/// contiguous vector loads: from the array of [`Coefficients`] (64 bytes a
+/// grain) the compiler gathers them with strided loads, which cost the
+/// drag-free loop 1.6× the time of the loop with drag.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FirstKick {
+    /// dt/(2M)
+    pub half_dt_over_mass: Vec<f64>,
+    /// 1 − α_g·dt/(2M)
+    pub drag_before: Vec<f64>,
+    /// dt/(2J)
+    pub half_dt_over_inertia: Vec<f64>,
+    /// 1 − α_g,r·dt/(2J)
+    pub rot_drag_before: Vec<f64>,
+}
+
+impl FirstKick {
+    pub fn new(coefficients: &[Coefficients]) -> Self {
+        let field = |f: fn(&Coefficients) -> f64| coefficients.iter().map(f).collect();
+        FirstKick {
+            half_dt_over_mass: field(|c| c.half_dt_over_mass),
+            drag_before: field(|c| c.drag_before),
+            half_dt_over_inertia: field(|c| c.half_dt_over_inertia),
+            rot_drag_before: field(|c| c.rot_drag_before),
+        }
+    }
+}
+
 /// First kick: v ← (1 − α·dt/2m)·v + dt/(2m)·f (plain Verlet when !DRAG).
 #[inline(always)]
 pub fn first_kick<const DRAG: bool>(v: f64, force: f64, half_dt_over_mass: f64, drag_before: f64) -> f64 {

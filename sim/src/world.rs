@@ -12,7 +12,7 @@ use crate::forces::{
     ContactTotals, DiscState, PairForce, PendingSum, gather_pairs, pair_forces, pair_pass, wall_forces,
 };
 use crate::grains::{self, Discs, GrainSpec, Grains};
-use crate::integrator::{Coefficients, first_kick, second_kick};
+use crate::integrator::{Coefficients, FirstKick, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::NeighbourList;
 use crate::par::{Shared, chunk_count, for_each_chunk};
@@ -137,6 +137,8 @@ pub struct World {
     pub(crate) wall_xi: Vec<[f64; MAX_WALLS]>,
     settings: WorldSettings,
     coefficients: Vec<Coefficients>,
+    /// The first kick's share of `coefficients`, as arrays.
+    first_kick: FirstKick,
     pub(crate) list: NeighbourList,
     pair_out: Vec<PairForce>,
     /// Packed disc state the pair loop reads (v½ during a step).
@@ -170,6 +172,7 @@ impl World {
         let n_discs = discs.len();
         let mut world = World {
             coefficients: Vec::new(),
+            first_kick: FirstKick::default(),
             list: NeighbourList::new(settings.skin),
             pair_out: Vec::new(),
             state: vec![DiscState::default(); n_discs],
@@ -241,6 +244,7 @@ impl World {
         self.coefficients = (0..g.len())
             .map(|i| Coefficients::new(g.mass[i], g.inertia[i], g.drag[i], g.rotational_drag[i], dt))
             .collect();
+        self.first_kick = FirstKick::new(&self.coefficients);
     }
 
     /// Deactivates the wall called `name`; it exerts no force from the next
@@ -383,7 +387,7 @@ impl World {
         let sstate = Shared::new(&mut self.state);
         let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
         let radius = &self.discs.radius;
-        let coeffs = &self.coefficients;
+        let kick = &self.first_kick;
         let mut unit = [(); 64];
         let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
         for_each_chunk(self.settings.threads, n, chunk, &mut unit, |r| {
@@ -400,8 +404,15 @@ impl World {
             };
             // Every slice cut to the chunk, indexed by k < len: no bounds checks.
             let len = r.len();
-            let (fx, fy, tq, coeffs) = (&fx[r.clone()], &fy[r.clone()], &tq[r.clone()], &coeffs[r.clone()]);
-            let (fx, fy, tq, coeffs) = (&fx[..len], &fy[..len], &tq[..len], &coeffs[..len]);
+            let (fx, fy, tq) = (&fx[r.clone()][..len], &fy[r.clone()][..len], &tq[r.clone()][..len]);
+            let (hm, db) = (
+                &kick.half_dt_over_mass[r.clone()][..len],
+                &kick.drag_before[r.clone()][..len],
+            );
+            let (hi, rb) = (
+                &kick.half_dt_over_inertia[r.clone()][..len],
+                &kick.rot_drag_before[r.clone()][..len],
+            );
             let (x, y, th, vx, vy, w) = (
                 &mut x[..len],
                 &mut y[..len],
@@ -411,10 +422,9 @@ impl World {
                 &mut w[..len],
             );
             for k in 0..len {
-                let c = &coeffs[k];
-                vx[k] = first_kick::<DRAG>(vx[k], fx[k], c.half_dt_over_mass, c.drag_before);
-                vy[k] = first_kick::<DRAG>(vy[k], fy[k], c.half_dt_over_mass, c.drag_before);
-                w[k] = first_kick::<DRAG>(w[k], tq[k], c.half_dt_over_inertia, c.rot_drag_before);
+                vx[k] = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
+                vy[k] = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
+                w[k] = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
                 x[k] += dt * vx[k];
                 y[k] += dt * vy[k];
                 th[k] += dt * w[k];
