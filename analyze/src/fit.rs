@@ -3,6 +3,7 @@
 //! prefactor with their standard errors, R², the spread of the residuals.
 
 use linregress::{FormulaRegressionBuilder, RegressionDataBuilder};
+use sim::law::LawKind;
 
 /// A fitted power law.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,6 +30,10 @@ pub enum FitError {
     Degenerate(f64),
     #[error("a two-regime fit needs at least 6 runs (3 in each regime), {0} given")]
     TooFewForTwo(usize),
+    #[error(
+        "no split of a = {0} … {1} leaves both regimes 3 runs spanning a factor of {MIN_REGIME_SPAN} in a: no two exponents can be told apart"
+    )]
+    NarrowRegimes(f64, f64),
     #[error("regression failed: {0}")]
     Regression(String),
 }
@@ -97,7 +102,14 @@ fn ssr(law: &PowerLaw, a: &[f64], y: &[f64]) -> f64 {
         .sum()
 }
 
-/// Fits [`TwoRegime`] to the points (a_i, y_i).
+/// The smallest ratio of largest to smallest a a regime of the two-regime
+/// fit may span: the seeds of one sweep point (a few per cent apart in a)
+/// or two neighbouring points are no regime.
+pub const MIN_REGIME_SPAN: f64 = 1.5;
+
+/// Fits [`TwoRegime`] to the points (a_i, y_i): the split with the least
+/// squared residual among those that leave each regime at least 3 runs
+/// spanning [`MIN_REGIME_SPAN`] in a.
 pub fn two_regime(a: &[f64], y: &[f64]) -> Result<TwoRegime, FitError> {
     let n = a.len().min(y.len());
     if n < 6 {
@@ -108,7 +120,7 @@ pub fn two_regime(a: &[f64], y: &[f64]) -> Result<TwoRegime, FitError> {
     let (a, y): (Vec<f64>, Vec<f64>) = order.iter().map(|&i| (a[i], y[i])).unzip();
     let mut best: Option<TwoRegime> = None;
     for s in 3..=n - 3 {
-        if a[s - 1] == a[s] {
+        if a[s - 1] == a[s] || a[s - 1] < MIN_REGIME_SPAN * a[0] || a[n - 1] < MIN_REGIME_SPAN * a[s] {
             continue;
         }
         let (Ok(low), Ok(high)) = (power_law(&a[..s], &y[..s]), power_law(&a[s..], &y[s..])) else {
@@ -133,8 +145,7 @@ pub fn two_regime(a: &[f64], y: &[f64]) -> Result<TwoRegime, FitError> {
             ssr: total,
         });
     }
-    // Every split had a regime of one a only: no second exponent exists.
-    best.ok_or(FitError::Degenerate(a[0]))
+    best.ok_or(FitError::NarrowRegimes(a[0], a[n - 1]))
 }
 
 #[cfg(test)]
@@ -203,6 +214,13 @@ mod tests {
         assert!(f.ssr < 1e-18);
         assert_eq!((f.low.runs, f.high.runs), (10, 6));
         assert!(matches!(two_regime(&a[..5], &y[..5]), Err(FitError::TooFewForTwo(5))));
+        // Three seeds at each of two a values: no regime spans 1.5× in a.
+        let a2 = [0.53, 0.54, 0.55, 2.35, 2.38, 2.39];
+        let y2 = [1.05, 0.93, 1.0, 3.3, 3.6, 3.1];
+        assert!(matches!(two_regime(&a2, &y2), Err(FitError::NarrowRegimes(..))));
+        // Six runs 1.2× apart: three-run regimes span 1.2² = 1.44 < 1.5, refused too.
+        let a3: Vec<f64> = (0..6).map(|k| 0.3 * 1.2f64.powi(k)).collect();
+        assert!(matches!(two_regime(&a3, &a3), Err(FitError::NarrowRegimes(..))));
     }
 
     #[test]
@@ -245,6 +263,8 @@ pub struct Point {
     pub discs_per_grain: u32,
     /// μ of the run.
     pub friction: f64,
+    /// Contact law of the run.
+    pub law: LawKind,
     /// R0 (L): runs of one sweep point (seeds) share it.
     pub half_width: f64,
     pub aspect_ratio: f64,
@@ -308,7 +328,7 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
             ))
     };
     let (nl, a, y) = (find("N_l")?, find("a")?, find(runout.column())?);
-    let (mu, r0) = (find("mu")?, find("R0")?);
+    let (mu, r0, law) = (find("mu")?, find("R0")?, find("law")?);
     lines
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
@@ -320,9 +340,12 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
                     .parse::<f64>()
                     .map_err(|e| format!("row {}: {}: {e}", k + 1, header[c]))
             };
+            let name = f.get(law).map_or("", |v| v.as_str());
             Ok(Point {
                 discs_per_grain: get(nl)? as u32,
                 friction: get(mu)?,
+                law: LawKind::from_name(name)
+                    .ok_or(format!("row {}: law {name:?} is none of wca, linear, hertz", k + 1))?,
                 half_width: get(r0)?,
                 aspect_ratio: get(a)?,
                 runout: get(y)?,
@@ -336,30 +359,38 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
 pub struct Group {
     pub discs_per_grain: u32,
     pub friction: f64,
+    pub law: LawKind,
 }
 
 impl Group {
     pub fn label(&self) -> String {
-        format!("N_l = {}, μ = {}", self.discs_per_grain, self.friction)
+        format!(
+            "N_l = {}, μ = {}, {}",
+            self.discs_per_grain,
+            self.friction,
+            self.law.name()
+        )
     }
     pub fn holds(&self, p: &Point) -> bool {
-        p.discs_per_grain == self.discs_per_grain && p.friction == self.friction
+        p.discs_per_grain == self.discs_per_grain && p.friction == self.friction && p.law == self.law
     }
 }
 
-/// The groups (N_l, μ) present in `points`, sorted.
+/// The groups (N_l, μ, law) present in `points`, sorted.
 pub fn groups(points: &[Point]) -> Vec<Group> {
     let mut g: Vec<Group> = points
         .iter()
         .map(|p| Group {
             discs_per_grain: p.discs_per_grain,
             friction: p.friction,
+            law: p.law,
         })
         .collect();
     g.sort_by(|a, b| {
         a.discs_per_grain
             .cmp(&b.discs_per_grain)
             .then(a.friction.total_cmp(&b.friction))
+            .then((a.law as u8).cmp(&(b.law as u8)))
     });
     g.dedup();
     g
@@ -374,7 +405,7 @@ pub fn columns(points: &[Point], group: Group) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
-/// Fits each (N_l, μ) group separately.
+/// Fits each (N_l, μ, law) group separately.
 pub fn by_group(points: &[Point]) -> Vec<(Group, Result<PowerLaw, FitError>)> {
     groups(points)
         .into_iter()
@@ -391,25 +422,45 @@ mod table_tests {
 
     #[test]
     fn summary_csv_is_read_back_and_grouped() {
-        let mut text = String::from("file,N_l,mu,R0 [L],a,R_inf/R0,(R_inf-R0)/R0,front/R0\n");
-        for (nl, mu, c, p) in [(1u32, 0.5, 2.0, 0.9), (5, 0.5, 1.5, 0.6), (1, 0.3, 2.2, 0.8)] {
+        let mut text = String::from("file,N_l,mu,law,R0 [L],a,R_inf/R0,(R_inf-R0)/R0,front/R0\n");
+        let sets = [
+            (1u32, 0.5, "wca", 2.0, 0.9),
+            (5, 0.5, "wca", 1.5, 0.6),
+            (1, 0.3, "wca", 2.2, 0.8),
+            (1, 0.5, "linear", 2.1, 0.7),
+        ];
+        for (nl, mu, law, c, p) in sets {
             for k in 1..=5 {
                 let a = 0.5 * k as f64;
-                text += &format!("\"run,{nl},{k}.h5\",{nl},{mu},{k},{a},0,{},0\n", c * f64::powf(a, p));
+                text += &format!(
+                    "\"run,{nl},{k}.h5\",{nl},{mu},{law},{k},{a},0,{},0\n",
+                    c * f64::powf(a, p)
+                );
             }
         }
         let points = points_from_csv(&text, Runout::Excess).unwrap();
-        assert_eq!(points.len(), 15);
+        assert_eq!(points.len(), 20);
         let fits = by_group(&points);
-        let found: Vec<(u32, f64, f64)> = fits
+        let found: Vec<(u32, f64, LawKind, f64)> = fits
             .iter()
-            .map(|(g, f)| (g.discs_per_grain, g.friction, f.as_ref().unwrap().exponent))
+            .map(|(g, f)| (g.discs_per_grain, g.friction, g.law, f.as_ref().unwrap().exponent))
             .collect();
-        assert_eq!(found.len(), 3);
-        for ((nl, mu, p), want) in found.iter().zip([(1, 0.3, 0.8), (1, 0.5, 0.9), (5, 0.5, 0.6)]) {
-            assert_eq!((*nl, *mu), (want.0, want.1));
-            assert!((p - want.2).abs() < 1e-9, "{p}");
+        assert_eq!(found.len(), 4);
+        let want = [
+            (1, 0.3, LawKind::Wca, 0.8),
+            (1, 0.5, LawKind::Wca, 0.9),
+            (1, 0.5, LawKind::Linear, 0.7),
+            (5, 0.5, LawKind::Wca, 0.6),
+        ];
+        for ((nl, mu, law, p), want) in found.iter().zip(want) {
+            assert_eq!((*nl, *mu, *law), (want.0, want.1, want.2));
+            assert!((p - want.3).abs() < 1e-9, "{p}");
         }
+        assert!(
+            points_from_csv(&text.replace(",linear,", ",soft,"), Runout::Excess)
+                .unwrap_err()
+                .contains("law \"soft\" is none of")
+        );
         assert!(
             points_from_csv("file,a\n", Runout::Front)
                 .unwrap_err()
@@ -427,6 +478,7 @@ mod seed_tests {
         let p = |r0: f64, a: f64, y: f64| Point {
             discs_per_grain: 1,
             friction: 0.5,
+            law: LawKind::Wca,
             half_width: r0,
             aspect_ratio: a,
             runout: y,
@@ -446,7 +498,7 @@ mod seed_tests {
     }
 }
 
-/// The fits of every (N_l, μ) group — one power law, and the two-regime
+/// The fits of every (N_l, μ, law) group — one power law, and the two-regime
 /// fit when `two` — as a table, and the groups for the log–log figure
 /// (runs, seed means with their spread, fitted lines).
 pub fn fit_groups(
@@ -458,6 +510,7 @@ pub fn fit_groups(
     let mut t = Table::new(&[
         ("N_l", ""),
         ("mu", ""),
+        ("law", ""),
         ("runout", ""),
         ("regime", ""),
         ("a_from", ""),
@@ -497,6 +550,7 @@ pub fn fit_groups(
             t.rows.push(vec![
                 Cell::Integer(g.discs_per_grain as i64),
                 Cell::Number(g.friction),
+                Cell::Text(g.law.name().into()),
                 Cell::Text(runout.column().into()),
                 Cell::Text(regime.into()),
                 Cell::Number(from),
@@ -543,6 +597,7 @@ impl Runout {
         Point {
             discs_per_grain: s.discs_per_grain,
             friction: s.friction,
+            law: s.law,
             half_width: r0,
             aspect_ratio: s.aspect_ratio,
             runout: match self {

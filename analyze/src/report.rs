@@ -1,10 +1,11 @@
 //! The study report of a sweep folder: every completed recording in it
 //! measured (geometry, runout, final height, failure plane, detachment,
-//! rod order, energy closure), power-law fits per (N_l, μ) with their
+//! rod order, energy closure), power-law fits per (N_l, μ, law) with their
 //! errors from the fit and from the scatter between seeds, the published
 //! 2D laws beside them, and the figures; written as Markdown with PNG and
 //! SVG figures and CSV tables.
 
+use sim::law::LawKind;
 use std::path::{Path, PathBuf};
 
 use schemas::{Recording, Status};
@@ -224,7 +225,7 @@ fn runs_table(rows: &[RunRow]) -> Table {
             Cell::Text(r.file.clone()),
             Cell::Integer(s.discs_per_grain as i64),
             Cell::Number(s.friction),
-            Cell::Text(s.law.clone()),
+            Cell::Text(s.law.name().into()),
             Cell::Integer(r.seed as i64),
             Cell::Number(r0),
             Cell::Number(s.initial_height),
@@ -273,17 +274,17 @@ fn geometry_table(rows: &[RunRow]) -> Table {
         ("packing", ""),
         ("packing_sd", ""),
     ]);
-    let mut keys: Vec<(u32, f64, String, f64)> = rows
+    let mut keys: Vec<(u32, f64, LawKind, f64)> = rows
         .iter()
         .map(|r| {
             let s = &r.summary;
-            (s.discs_per_grain, s.friction, s.law.clone(), s.half_width)
+            (s.discs_per_grain, s.friction, s.law, s.half_width)
         })
         .collect();
     keys.sort_by(|a, b| {
         a.0.cmp(&b.0)
             .then(a.1.total_cmp(&b.1))
-            .then(a.2.cmp(&b.2))
+            .then(a.2.name().cmp(b.2.name()))
             .then(b.3.total_cmp(&a.3))
     });
     keys.dedup();
@@ -302,7 +303,7 @@ fn geometry_table(rows: &[RunRow]) -> Table {
         t.rows.push(vec![
             Cell::Integer(nl as i64),
             Cell::Number(mu),
-            Cell::Text(law),
+            Cell::Text(law.name().into()),
             Cell::Number(r0),
             Cell::Integer(same.len() as i64),
             Cell::Number(h),
@@ -416,36 +417,40 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     let points: Vec<Point> = runs.iter().map(|r| Runout::Excess.point(&r.summary)).collect();
     let seeds: Vec<u64> = runs.iter().map(|r| r.seed).collect();
     let groups = fit::groups(&points);
-    let two = groups
-        .iter()
-        .all(|&g| points.iter().filter(|p| g.holds(p)).count() >= 6);
+    let two = groups.iter().all(|&g| {
+        let (a, y) = fit::columns(&points, g);
+        fit::two_regime(&a, &y).is_ok()
+    });
     md += "\n## Runout against a\n\n(R∞−R0)/R0 against a on log–log axes, fitted by least squares per grain shape \
-           N_l and friction μ: exponent p ± its standard error from the fit, and from the scatter between seeds \
+           N_l, friction μ and contact law: exponent p ± its standard error from the fit, and from the scatter between seeds \
            (one fit per seed; mean ± standard error over seeds).";
     md += if two {
         " The two-regime fit chooses its break point by least squares.\n\n"
     } else {
-        " Some group has fewer than 6 runs: no two-regime fit.\n\n"
+        " No two-regime fit: some group has fewer than 6 runs, or no split leaves both regimes 3 runs spanning a factor of 1.5 in a.\n\n"
     };
     let (fits, mut figure_groups) = fit::fit_groups(&points, Runout::Excess, two).map_err(|e| anyhow::anyhow!(e))?;
     fits.write(&out.join("fits.csv"), false)?;
     md += &fits.markdown(4);
-    md += "\n| N_l | μ | p from the scatter between seeds | seeds |\n|---|---|---|---|\n";
+    md += "\n| N_l | μ | law | p from the scatter between seeds | seeds |\n|---|---|---|---|---|\n";
     for &g in &groups {
         match seed_scatter(&points, &seeds, g) {
             Some((m, se, n)) => {
                 md += &format!(
-                    "| {} | {} | {} ± {} | {n} |\n",
+                    "| {} | {} | {} | {} ± {} | {n} |\n",
                     g.discs_per_grain,
                     g.friction,
+                    g.law.name(),
                     significant(m, 4),
                     significant(se, 2)
                 )
             }
             None => {
                 md += &format!(
-                    "| {} | {} | – (fewer than 2 seeds of 3 runs) | – |\n",
-                    g.discs_per_grain, g.friction
+                    "| {} | {} | {} | – (fewer than 2 seeds of 3 runs) | – |\n",
+                    g.discs_per_grain,
+                    g.friction,
+                    g.law.name()
                 )
             }
         }
@@ -456,7 +461,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
            2005; Staron & Hinch 2005) found (R∞−R0)/R0 ≈ λ1·a below a transition at a ≈ 2–3 and \
            ≈ λ2·a^(2/3) above it, with prefactors that depend on the material. Our prefactors with those exponents \
            fixed (λ1 from the runs with a < 2, λ2 from those with a > 3), and whether our exponents agree \
-           (within two standard errors of the fit):\n\n| N_l | μ | λ1 | λ2 | p below the break | p above | agreement |\n|---|---|---|---|---|---|---|\n";
+           (within two standard errors of the fit):\n\n| N_l | μ | law | λ1 | λ2 | p below the break | p above | agreement |\n|---|---|---|---|---|---|---|---|\n";
     for (k, &g) in groups.iter().enumerate() {
         let (a, y) = fit::columns(&points, g);
         let (l1, l2) = published_prefactors(&a, &y);
@@ -492,12 +497,17 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
                     ),
                 )
             }
-            _ => ("–".into(), "–".into(), "too few runs for two regimes".into()),
+            _ => (
+                "–".into(),
+                "–".into(),
+                "no two-regime fit (too few runs or too narrow a range of a)".into(),
+            ),
         };
         md += &format!(
-            "| {} | {} | {} | {} | {below} | {above} | {verdict} |\n",
+            "| {} | {} | {} | {} | {} | {below} | {above} | {verdict} |\n",
             g.discs_per_grain,
             g.friction,
+            g.law.name(),
             shown(l1),
             shown(l2)
         );

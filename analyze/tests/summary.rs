@@ -91,7 +91,7 @@ fn synthetic_deposit_gives_its_runout_front_and_height() {
     assert!((s.front_left - 6.3).abs() < 1e-12, "left front {}", s.front_left);
     assert!((s.final_height - 1.1).abs() < 1e-12);
     assert_eq!(s.aspect_ratio, 4.0);
-    assert_eq!((s.law.as_str(), s.friction), ("wca", 0.3), "from the recorded scene");
+    assert_eq!((s.law.name(), s.friction), ("wca", 0.3), "from the recorded scene");
     assert_eq!(s.rest_time, 5.0);
     assert_eq!(s.time, 5.0, "measured at the final frame");
     // At a chosen time: the nearest collapse frame is measured, the time to rest stays.

@@ -24,6 +24,13 @@ pub enum LawKind {
 }
 
 impl LawKind {
+    /// The law called `name` (as in a scene file), if there is one.
+    pub fn from_name(name: &str) -> Option<LawKind> {
+        [LawKind::Wca, LawKind::Linear, LawKind::Hertz]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             LawKind::Wca => "wca",

@@ -128,7 +128,7 @@ enum Command {
         out: TableOutput,
     },
     /// Runout against a on log–log axes: exponent p ± standard error, prefactor, R², residual
-    /// spread and number of runs, per grain shape N_l and friction μ; seeds of one R0 shown
+    /// spread and number of runs, per grain shape N_l, friction μ and contact law; seeds of one R0 shown
     /// as their mean with error bars.
     Fit {
         /// Recorded runs (HDF5), or one table written by `analyze summary --csv`.
@@ -221,7 +221,7 @@ enum Command {
         out: TableOutput,
     },
     /// The study report of a sweep folder: geometry, runout and final-height tables, fits per
-    /// N_l and μ (from the fit and from the seeds' scatter), the published 2D laws beside them,
+    /// N_l, μ and law (from the fit and from the seeds' scatter), the published 2D laws beside them,
     /// figures (runout, H∞, profiles, failure angle, detachment, rod order), energy closure.
     Report {
         /// Sweep folder (its *.h5 recordings are measured).
