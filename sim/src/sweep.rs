@@ -315,6 +315,10 @@ pub fn state(run: &Run, dir: &Path) -> RunState {
         };
         longer(&mut recorded.preparation.max_time, wanted.preparation.max_time);
         longer(&mut recorded.collapse.max_time, wanted.collapse.max_time);
+        // The default step written out is the default step.
+        for s in [&mut recorded, &mut wanted] {
+            s.integration.steps_per_period = Some(s.steps_per_period());
+        }
         recorded == wanted
     });
     if same {

@@ -67,21 +67,42 @@ fn the_miniature_sweep_runs_resumes_and_splits_into_indices() {
 
     // A longer time limit keeps the completed runs (they came to rest within
     // the shorter one); a shorter limit does not.
-    let limited = |limit: f64| {
+    let with_set = |line: &str| {
         let text = std::fs::read_to_string(mini())
             .unwrap()
-            .replace("[set]\n", &format!("[set]\n\"collapse.max_time\" = {limit:?}\n"))
+            .replace("[set]\n", &format!("[set]\n{line}\n"))
             .replace(
                 "\"../scenes/",
                 &format!("\"{}/../data/scenes/", env!("CARGO_MANIFEST_DIR")),
             );
-        let path = std::env::temp_dir().join(format!("sim-sweep-{}-limit-{limit}.toml", std::process::id()));
+        let tag = line
+            .bytes()
+            .fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(b as u64));
+        let path = std::env::temp_dir().join(format!("sim-sweep-{}-{tag:x}.toml", std::process::id()));
         std::fs::write(&path, text).unwrap();
         path.to_str().unwrap().to_string()
     };
+    let limited = |limit: f64| with_set(&format!("\"collapse.max_time\" = {limit:?}"));
     let (_, list, _) = sweep(&[&limited(1000.0), "--list"], &local);
     assert_eq!(list.matches("  completed").count(), 4, "{list}");
     let (_, list, _) = sweep(&[&limited(0.5), "--list"], &local);
+    assert_eq!(list.matches("completed with another scene").count(), 4, "{list}");
+    // The default steps per period written out is the same scene; another is not.
+    let (_, list, _) = sweep(
+        &[
+            &with_set(&format!(
+                "\"integration.steps_per_period\" = {:?}",
+                sim::timestep::default_steps_per_period(sim::law::LawKind::Wca)
+            )),
+            "--list",
+        ],
+        &local,
+    );
+    assert_eq!(list.matches("  completed").count(), 4, "{list}");
+    let (_, list, _) = sweep(
+        &[&with_set("\"integration.steps_per_period\" = 30.0"), "--list"],
+        &local,
+    );
     assert_eq!(list.matches("completed with another scene").count(), 4, "{list}");
 
     // A run whose recording is not completed is run again.
