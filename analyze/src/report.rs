@@ -98,9 +98,11 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
         s.to_toml()
     };
     let keys: Vec<String> = runs.iter().map(key).collect();
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    // Signed: the coarser (or smaller) run against the finer (or larger) one.
+    let rel = |a: f64, b: f64| (a - b) / b.abs();
     let mut dt_rows = String::new();
     let mut n_rows = String::new();
+    let (mut dt_diffs, mut n_diffs) = (Vec::new(), Vec::new());
     for i in 0..runs.len() {
         for j in 0..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
@@ -110,6 +112,7 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
             let (sa, sb) = (&a.summary, &b.summary);
             let same_column = a.scene.column.grains == b.scene.column.grains && sa.half_width == sb.half_width;
             if same_column && a.scene.steps_per_period() < b.scene.steps_per_period() {
+                dt_diffs.push(rel(sa.runout, sb.runout));
                 dt_rows += &format!(
                     "| {} | {} | {} | {} → {} | {} | {} | {} |\n",
                     a.file,
@@ -143,6 +146,7 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
                     continue;
                 }
                 let excess = |s: &crate::summary::Summary| (s.runout - s.half_width) / s.half_width;
+                n_diffs.push(rel(excess(sa), excess(sb)));
                 n_rows += &format!(
                     "| {} | {} | {} → {} | {} → {} | {} → {} | {} |\n",
                     a.file,
@@ -161,16 +165,34 @@ pub fn convergence(runs: &[RunRow]) -> Option<String> {
     if dt_rows.is_empty() && n_rows.is_empty() {
         return None;
     }
+    // Mean ± standard error and spread of the signed differences.
+    let pooled = |d: &[f64], what: &str| {
+        let (m, sd) = mean_sd(d);
+        if d.len() < 2 {
+            return format!("\n{what}: {} (one pair).\n", percent(m));
+        }
+        format!(
+            "\n{what}, over {} pairs: mean {} ± {} (standard error), spread (sd) {}.\n",
+            d.len(),
+            percent(m),
+            percent(sd / (d.len() as f64).sqrt()).trim_start_matches('+'),
+            percent(sd).trim_start_matches('+')
+        )
+    };
     let mut md = String::from("\n## Convergence\n\n");
     if !dt_rows.is_empty() {
         md += "Runs identical but for the time step (steps per contact period): relative differences of R∞, H∞ and \
-               the time to rest.\n\n| run | finer step | a | dt | ΔR∞/R∞ | ΔH∞/H∞ | Δt_rest/t_rest |\n|---|---|---|---|---|---|---|\n";
+               the time to rest, the coarser step's run against the finer one's (coarse − fine)/fine.\n\n\
+               | run | finer step | a | dt | ΔR∞/R∞ | ΔH∞/H∞ | Δt_rest/t_rest |\n|---|---|---|---|---|---|---|\n";
         md += &dt_rows;
+        md += &pooled(&dt_diffs, "ΔR∞/R∞ of the coarser step");
     }
     if !n_rows.is_empty() {
         md += "\nRuns identical but for the number of grains N (R0 chosen for equal a): the normalised runout and its \
-               relative difference.\n\n| run | larger N | N | a | (R∞−R0)/R0 | relative difference |\n|---|---|---|---|---|---|\n";
+               relative difference, the smaller N against the larger (small − large)/large.\n\n\
+               | run | larger N | N | a | (R∞−R0)/R0 | relative difference |\n|---|---|---|---|---|---|\n";
         md += &n_rows;
+        md += &pooled(&n_diffs, "Δ((R∞−R0)/R0) of the smaller N");
     }
     Some(md)
 }
@@ -248,6 +270,11 @@ fn runs_table(rows: &[RunRow]) -> Table {
 }
 
 /// Mean and sample standard deviation.
+/// A fraction as a signed percentage with one decimal.
+fn percent(v: f64) -> String {
+    format!("{:+.1} %", 100.0 * v)
+}
+
 fn mean_sd(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
     let m = v.iter().sum::<f64>() / n;

@@ -153,5 +153,18 @@ fn the_report_compares_time_steps_and_sizes() {
         (dt[1] / dt[0] - 0.5).abs() < 0.01,
         "the finer run has half the step: {dt:?}"
     );
+    // The pooled line restates the one pair's signed difference (the row
+    // rounds to two significant digits, the line to 0.1 %).
+    let row_diff: f64 = rows[0].split('|').nth(5).unwrap().trim().parse().unwrap();
+    let pooled = section
+        .split("ΔR∞/R∞ of the coarser step: ")
+        .nth(1)
+        .and_then(|s| s.split(" %").next())
+        .expect("a pooled line for the time step");
+    let pooled: f64 = pooled.trim().parse().unwrap();
+    assert!(
+        (pooled / 100.0 - row_diff).abs() <= 0.0005 + 0.05 * row_diff.abs(),
+        "{pooled} % against {row_diff}"
+    );
     std::fs::remove_dir_all(dir).ok();
 }
