@@ -27,6 +27,8 @@ struct Drift {
     /// Largest grain displacement from the rest frame (d̄) at each of
     /// [`CREEP_AFTER`] and at the end.
     creep: Vec<f64>,
+    /// Largest grain displacement from 10 time units after rest to the end (d̄).
+    late_creep: f64,
     /// Largest kinetic energy per grain after rest (M̄·g·d̄) and at the end.
     kinetic_max: f64,
     kinetic_end: f64,
@@ -89,9 +91,8 @@ fn measure(path: &Path, law: &str) -> Result<Drift> {
         .take_while(|&k| still[k])
         .last()
         .with_context(|| format!("{}: the pile is not at rest in its last frame", path.display()))?;
-    let x0 = rec.grain_values("position", rest)?;
-    let displacement = |k: usize| -> Result<f64> {
-        let x = rec.grain_values("position", k)?;
+    let between = |from: usize, k: usize| -> Result<f64> {
+        let (x0, x) = (rec.grain_values("position", from)?, rec.grain_values("position", k)?);
         Ok(x.chunks(2)
             .zip(x0.chunks(2))
             .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
@@ -101,11 +102,12 @@ fn measure(path: &Path, law: &str) -> Result<Drift> {
     let t = &rec.times;
     let last = frames - 1;
     let mut creep = Vec::new();
+    let after = |dt: f64| (rest..frames).find(|&k| t[k] - t[rest] >= dt).unwrap_or(last);
     for dt in CREEP_AFTER {
-        let k = (rest..frames).find(|&k| t[k] - t[rest] >= dt).unwrap_or(last);
-        creep.push(displacement(k)?);
+        creep.push(between(rest, after(dt))?);
     }
-    creep.push(displacement(last)?);
+    creep.push(between(rest, last)?);
+    let late_creep = between(after(CREEP_AFTER[0]), last)?;
     let (mut kinetic_max, mut speed_max) = (0.0f64, 0.0f64);
     for k in rest + 1..frames {
         kinetic_max = kinetic_max.max(kinetic(k));
@@ -122,6 +124,7 @@ fn measure(path: &Path, law: &str) -> Result<Drift> {
         rest_time: t[rest] - t[0],
         span: t[last] - t[rest],
         creep,
+        late_creep,
         kinetic_max,
         kinetic_end: kinetic(last),
         speed_max,
@@ -142,14 +145,14 @@ fn main() -> Result<()> {
     };
     let dir = Path::new(dir);
     let mut md = String::from(
-        "| law | steps | dt | first at rest | frames awake after | at rest for good after | span at rest | creep after 10 / 100 / 1000 / all (d̄) | KE max / end (M̄gd̄ per grain) | speed max (√(gd̄)) | budget drift (M̄gd̄ per grain; of dissipated before rest) | elastic energy change | dissipated at rest (M̄gd̄ per grain) | contacts at rest → end |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| law | steps | dt | first at rest | frames awake after | at rest for good after | span at rest | creep after 10 / 100 / 1000 / all (d̄) | creep from 10 to the end (d̄) | KE max / end (M̄gd̄ per grain) | speed max (√(gd̄)) | budget drift (M̄gd̄ per grain; of dissipated before rest) | elastic energy change | dissipated at rest (M̄gd̄ per grain) | contacts at rest → end |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for law in laws {
         let d = measure(&dir.join(format!("{law}.h5")), law)?;
         let creep: Vec<String> = d.creep.iter().map(|c| format!("{c:.1e}")).collect();
         writeln!(
             md,
-            "| {} | {:.3e} | {:.4e} | {:.0} | {} | {:.0} | {:.0} | {} | {:.1e} / {:.1e} | {:.1e} | {:+.1e}; {:+.1e} | {:+.1e} | {:.1e} | {} → {} |",
+            "| {} | {:.3e} | {:.4e} | {:.0} | {} | {:.0} | {:.0} | {} | {:.1e} | {:.1e} / {:.1e} | {:.1e} | {:+.1e}; {:+.1e} | {:+.1e} | {:.1e} | {} → {} |",
             d.law,
             d.steps as f64,
             d.dt,
@@ -158,6 +161,7 @@ fn main() -> Result<()> {
             d.rest_time,
             d.span,
             creep.join(" / "),
+            d.late_creep,
             d.kinetic_max,
             d.kinetic_end,
             d.speed_max,
