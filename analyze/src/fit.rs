@@ -498,13 +498,23 @@ mod seed_tests {
     }
 }
 
+/// Whether [`fit_groups`] adds the two-regime fit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TwoRegimes {
+    Off,
+    /// For every group; a group that cannot have it is an error.
+    Required,
+    /// For the groups that can have it (enough runs over a wide enough range of a).
+    WherePossible,
+}
+
 /// The fits of every (N_l, μ, law) group — one power law, and the two-regime
-/// fit when `two` — as a table, and the groups for the log–log figure
+/// fit as `two` asks — as a table, and the groups for the log–log figure
 /// (runs, seed means with their spread, fitted lines).
 pub fn fit_groups(
     points: &[Point],
     runout: Runout,
-    two: bool,
+    two: TwoRegimes,
 ) -> Result<(crate::table::Table, Vec<crate::plot::PowerLawGroup>), String> {
     use crate::table::{Cell, Table};
     let mut t = Table::new(&[
@@ -531,8 +541,12 @@ pub fn fit_groups(
         let one = power_law(&a, &y).map_err(|e| format!("{}: {e}", g.label()))?;
         let mut fits = vec![("all", one, lo, hi, f64::NAN)];
         let mut label = format!("{}: p = {:.3} ± {:.3}", g.label(), one.exponent, one.exponent_se);
-        if two {
-            let f = two_regime(&a, &y).map_err(|e| format!("{}: {e}", g.label()))?;
+        let split = match two {
+            TwoRegimes::Off => None,
+            TwoRegimes::Required => Some(two_regime(&a, &y).map_err(|e| format!("{}: {e}", g.label()))?),
+            TwoRegimes::WherePossible => two_regime(&a, &y).ok(),
+        };
+        if let Some(f) = split {
             fits.push(("low", f.low, lo, f.split.0, f.break_a));
             fits.push(("high", f.high, f.split.1, hi, f.break_a));
             label = format!(
@@ -565,7 +579,7 @@ pub fn fit_groups(
                 Cell::Number(brk),
             ]);
             // With two regimes the figure shows them; the single law is in the table.
-            if !two || regime != "all" {
+            if fits.len() == 1 || regime != "all" {
                 let (from, to) = match regime {
                     "low" => (from, brk),
                     "high" => (brk, to),

@@ -444,19 +444,27 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     let points: Vec<Point> = runs.iter().map(|r| Runout::Excess.point(&r.summary)).collect();
     let seeds: Vec<u64> = runs.iter().map(|r| r.seed).collect();
     let groups = fit::groups(&points);
-    let two = groups.iter().all(|&g| {
+    let two_for = |g: fit::Group| {
         let (a, y) = fit::columns(&points, g);
         fit::two_regime(&a, &y).is_ok()
-    });
+    };
+    let (all_two, any_two) = (groups.iter().all(|&g| two_for(g)), groups.iter().any(|&g| two_for(g)));
     md += "\n## Runout against a\n\n(R∞−R0)/R0 against a on log–log axes, fitted by least squares per grain shape \
            N_l, friction μ and contact law: exponent p ± its standard error from the fit, and from the scatter between seeds \
            (one fit per seed; mean ± standard error over seeds).";
-    md += if two {
-        " The two-regime fit chooses its break point by least squares.\n\n"
-    } else {
-        " No two-regime fit: some group has fewer than 6 runs, or no split leaves both regimes 3 runs spanning a factor of 1.5 in a.\n\n"
+    md += match (all_two, any_two) {
+        (true, _) => " The two-regime fit chooses its break point by least squares.\n\n",
+        (false, true) => {
+            " The two-regime fit chooses its break point by least squares, for the groups that can have one (at \
+             least 6 runs, and a split that leaves both regimes 3 runs spanning a factor of 1.5 in a).\n\n"
+        }
+        (false, false) => {
+            " No two-regime fit: no group has 6 runs with a split that leaves both regimes 3 runs spanning a factor \
+             of 1.5 in a.\n\n"
+        }
     };
-    let (fits, mut figure_groups) = fit::fit_groups(&points, Runout::Excess, two).map_err(|e| anyhow::anyhow!(e))?;
+    let (fits, mut figure_groups) =
+        fit::fit_groups(&points, Runout::Excess, fit::TwoRegimes::WherePossible).map_err(|e| anyhow::anyhow!(e))?;
     fits.write(&out.join("fits.csv"), false)?;
     md += &fits.markdown(4);
     md += "\n| N_l | μ | law | p from the scatter between seeds | seeds |\n|---|---|---|---|---|\n";
@@ -494,7 +502,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         let (l1, l2) = published_prefactors(&a, &y);
         let shown = |v: Option<f64>| v.map_or("–".to_string(), |v| significant(v, 3));
         let (below, above, verdict) = match fit::two_regime(&a, &y) {
-            Ok(t) if two => {
+            Ok(t) => {
                 let ok = |p: &fit::PowerLaw, want: f64| (p.exponent - want).abs() <= 2.0 * p.exponent_se;
                 let verdict = match (ok(&t.low, 1.0), ok(&t.high, 2.0 / 3.0)) {
                     (true, true) => "both exponents agree".to_string(),

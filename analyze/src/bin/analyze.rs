@@ -611,7 +611,12 @@ fn run(command: Command) -> anyhow::Result<()> {
                 }
                 points
             };
-            let (t, groups) = fit_groups(&points, runout, two_regime).map_err(|e| anyhow::anyhow!(e))?;
+            let two = if two_regime {
+                analyze::fit::TwoRegimes::Required
+            } else {
+                analyze::fit::TwoRegimes::Off
+            };
+            let (t, groups) = fit_groups(&points, runout, two).map_err(|e| anyhow::anyhow!(e))?;
             emit(&t, &out, true)?;
             if let Some(p) = plot {
                 analyze::plot::power_law_chart(&p, "runout against aspect ratio", runout.column(), &groups)?;
