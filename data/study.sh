@@ -26,4 +26,14 @@ for s in "${sweeps[@]}"; do
     echo "sweep $s: $(( $(date +%s) - start )) s" >&2
     ./target/release/analyze report "out/$s" -o "docs/study/$s"
 done
+# Every grain shape on one log–log plot: the study's discs and rods, and the
+# N_l = 3 rods of the beyond sweep (its runs at μ = 0.5 and the wca law) when run.
+shapes=(out/study-discs/run-*.h5 out/study-rods/run-*.h5)
+if [ -d out/beyond ]; then
+    while read -r file; do
+        [ -s "out/beyond/$file.h5" ] && shapes+=("out/beyond/$file.h5")
+    done < <(./target/release/sim sweep data/sweeps/beyond.toml -o out/beyond --list |
+        awk '/completed/ && /discs_per_grain=3/ && !/friction/ { print $2 }')
+fi
+./target/release/analyze fit "${shapes[@]}" --plot docs/study/comparison.svg || status=$?
 exit "$status"
