@@ -154,7 +154,10 @@ where
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(80)
-        .build_cartesian_2d((x0 / 1.3..x1 * 1.3).log_scale(), (y0 / 1.5..y1 * 1.5).log_scale())
+        .build_cartesian_2d(
+            (decade_below(x0 / 1.3)..x1 * 1.3).log_scale(),
+            (decade_below(y0 / 1.5)..y1 * 1.5).log_scale(),
+        )
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -162,8 +165,8 @@ where
         .y_desc(y_label)
         .label_style(("sans-serif", 15))
         .light_line_style(WHITE.mix(0.0))
-        .x_label_formatter(&|v| crate::table::significant(*v, 2))
-        .y_label_formatter(&|v| crate::table::significant(*v, 2))
+        .x_label_formatter(&|v| decade_label(*v))
+        .y_label_formatter(&|v| decade_label(*v))
         .draw()
         .map_err(err)?;
     for (k, s) in series.iter().enumerate() {
@@ -207,6 +210,29 @@ pub struct PowerLawGroup {
 
 /// A log–log figure of runs (points, one colour per group) and their
 /// fitted power laws (lines over each group's range of a), to `path`.
+/// Just below the power of ten at or below `v`: a log axis starts there,
+/// because the plotting library places its ticks from the first power of
+/// ten inside the range on (found as ceil(ln v / ln 10), which rounding
+/// puts one decade high at v = 0.1 exactly), leaving an axis that starts at
+/// 0.2 unlabelled up to 1.
+fn decade_below(v: f64) -> f64 {
+    10f64.powf(v.log10().floor()) * (1.0 - 1e-9)
+}
+
+/// A log axis label: only at 1, 2 and 5 times a power of ten (the others
+/// crowd each other), to two significant figures.
+fn decade_label(v: f64) -> String {
+    if v.is_nan() || v <= 0.0 {
+        return String::new();
+    }
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6 * m) {
+        crate::table::significant(v, 2)
+    } else {
+        String::new()
+    }
+}
+
 pub fn power_law_chart(path: &Path, title: &str, y_label: &str, groups: &[PowerLawGroup]) -> anyhow::Result<()> {
     register_font();
     on_backend!(path, (900, 700), draw_log(title, y_label, groups))
@@ -234,13 +260,18 @@ where
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d((x0 / 1.3..x1 * 1.3).log_scale(), (y0 / 1.3..y1 * 1.3).log_scale())
+        .build_cartesian_2d(
+            (decade_below(x0 / 1.3)..x1 * 1.3).log_scale(),
+            (decade_below(y0 / 1.3)..y1 * 1.3).log_scale(),
+        )
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("a = H0/R0")
         .y_desc(y_label)
         .label_style(("sans-serif", 15))
+        .x_label_formatter(&|v| decade_label(*v))
+        .y_label_formatter(&|v| decade_label(*v))
         .draw()
         .map_err(err)?;
     for (k, g) in groups.iter().enumerate() {
@@ -366,7 +397,7 @@ where
         let lo = if lo == f64::MAX { 0.1 } else { lo };
         body!(
             builder
-                .build_cartesian_2d((lo / 1.2..x1.max(lo) * 1.2).log_scale(), y0..y1)
+                .build_cartesian_2d((decade_below(lo / 1.2)..x1.max(lo) * 1.2).log_scale(), y0..y1)
                 .map_err(err)?
         );
     } else {
