@@ -208,15 +208,18 @@ pub struct PowerLawGroup {
     pub lines: Vec<(f64, f64, f64, f64, bool)>,
 }
 
-/// A log–log figure of runs (points, one colour per group) and their
-/// fitted power laws (lines over each group's range of a), to `path`.
 /// Just below the power of ten at or below `v`: a log axis starts there,
 /// because the plotting library places its ticks from the first power of
 /// ten inside the range on (found as ceil(ln v / ln 10), which rounding
 /// puts one decade high at v = 0.1 exactly), leaving an axis that starts at
 /// 0.2 unlabelled up to 1.
 fn decade_below(v: f64) -> f64 {
-    10f64.powf(v.log10().floor()) * (1.0 - 1e-9)
+    decade(v) * (1.0 - 1e-9)
+}
+
+/// The power of ten at or below `v` (v > 0).
+fn decade(v: f64) -> f64 {
+    10f64.powf(v.log10().floor())
 }
 
 /// A log axis label: only at 1, 2 and 5 times a power of ten (the others
@@ -225,7 +228,7 @@ fn decade_label(v: f64) -> String {
     if v.is_nan() || v <= 0.0 {
         return String::new();
     }
-    let mantissa = v / 10f64.powf(v.log10().floor());
+    let mantissa = v / decade(v);
     if [1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6 * m) {
         crate::table::significant(v, 2)
     } else {
@@ -233,6 +236,8 @@ fn decade_label(v: f64) -> String {
     }
 }
 
+/// A log–log figure of runs (points, one colour per group) and their
+/// fitted power laws (lines over each group's range of a), to `path`.
 pub fn power_law_chart(path: &Path, title: &str, y_label: &str, groups: &[PowerLawGroup]) -> anyhow::Result<()> {
     register_font();
     on_backend!(path, (900, 700), draw_log(title, y_label, groups))

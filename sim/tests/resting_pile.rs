@@ -19,8 +19,8 @@ fn budget(w: &World) -> f64 {
 
 #[derive(Default)]
 struct Drift {
-    /// Grain centres, budget and dissipated energy when the check starts.
-    reference: Option<(Vec<f64>, Vec<f64>, f64, f64)>,
+    /// Grain centres and budget when the check starts.
+    reference: Option<(Vec<f64>, Vec<f64>, f64)>,
     /// Largest grain displacement from the reference (length).
     creep: f64,
     budget_change: f64,
@@ -35,8 +35,8 @@ impl Observer for Drift {
             return;
         }
         let g = &w.grains;
-        let Some((x0, y0, b0, _)) = &self.reference else {
-            self.reference = Some((g.x.clone(), g.y.clone(), budget(w), w.dissipated.total()));
+        let Some((x0, y0, b0)) = &self.reference else {
+            self.reference = Some((g.x.clone(), g.y.clone(), budget(w)));
             self.dissipated_before = w.dissipated.total();
             self.steps = w.steps;
             return;
