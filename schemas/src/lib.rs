@@ -13,7 +13,7 @@ pub use frame::{
     Contacts, Frame, Observables, Phase, Provenance, RunSummary, StaticData, Status, WallContacts, WallInfo,
 };
 pub use reader::{ReadError, Recording};
-pub use writer::{WriteError, WriteOptions, Writer};
+pub use writer::{WriteError, WriteOptions, Writer, partial_path};
 
 /// Columns of the final-state CSV written by `sim run`, in order, with units.
 pub const FINAL_STATE_COLUMNS: [(&str, &str); 9] = [

@@ -128,7 +128,17 @@ impl Recording {
         Ok(v)
     }
 
-    fn invalid(&self, message: String) -> ReadError {
+    /// An HDF5 error with its dataset, and the repair when one is known.
+    fn invalid(&self, mut message: String) -> ReadError {
+        if message.contains("addr overflow") {
+            // Data written past the end-of-allocation mark the superblock
+            // holds: a run killed inside a flush (HDF5 writes the superblock last).
+            message.push_str(&format!(
+                " — the run was killed during a flush; `h5clear --increment=0 {}` (Debian's hdf5-tools) \
+                 moves the file's end-of-allocation mark to its end, after which the frames flushed before read back",
+                self.path.display()
+            ));
+        }
         ReadError::Invalid {
             path: self.path.display().to_string(),
             message,
@@ -367,6 +377,20 @@ impl Recording {
                 found: complete,
             });
         }
+        // Steps never decrease; a row of a run killed inside a flush can be
+        // indexed but unwritten (the fill value, 0): frames end before it.
+        let ordered = (1..self.steps.len())
+            .find(|&k| self.steps[k] < self.steps[k - 1])
+            .unwrap_or(self.steps.len());
+        if ordered < flushed {
+            return Err(ReadError::Truncated {
+                path: self.path.display().to_string(),
+                dataset: layout::STEP.to_string(),
+                expected: flushed,
+                found: ordered,
+            });
+        }
+        let complete = complete.min(ordered);
         self.times.truncate(complete);
         self.steps.truncate(complete);
         self.phases.truncate(complete);

@@ -387,6 +387,27 @@ pub struct Writer {
     index: Vec<FrameIndex>,
 }
 
+/// HDF5's metadata cache with evictions off: metadata reaches the disk only
+/// at a flush, never half-way between two (the adaptive resizing must be off
+/// for that; the cache grows with the file's metadata, a small part of it).
+fn metadata_held_until_flush() -> hdf5::file::MetadataCacheConfig {
+    use hdf5::file::{CacheDecreaseMode, CacheIncreaseMode, FlashIncreaseMode, MetadataCacheConfig};
+    MetadataCacheConfig {
+        evictions_enabled: false,
+        incr_mode: CacheIncreaseMode::Off,
+        flash_incr_mode: FlashIncreaseMode::Off,
+        decr_mode: CacheDecreaseMode::Off,
+        ..MetadataCacheConfig::default()
+    }
+}
+
+/// Where a file is built before it takes its name: `run.h5` → `run.h5.partial`.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
 impl Writer {
     /// Creates the file (replacing one of that name) with its static data
     /// and provenance; its status is "running" until [`Writer::finish`].
@@ -402,17 +423,52 @@ impl Writer {
         })
     }
 
+    /// The file is built under [`partial_path`] and renamed to `path` once its
+    /// static data and provenance are on disk, so that a file of the wanted
+    /// name always opens (a kill during creation leaves only the partial one).
+    /// A file already at `path` and its sidecars are removed first.
     fn create_inner(path: &Path, st: &StaticData, prov: &Provenance, opts: WriteOptions) -> Result<Writer> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| hdf5::Error::from(e.to_string()))?;
         }
+        // A file of that name from an earlier run goes first, sidecars too, so
+        // that it cannot pass for this run's if this one dies being created.
+        let (xdmf3, xdmf2) = crate::xdmf::sidecar_paths(path);
+        for old in [path, &xdmf3, &xdmf2] {
+            match std::fs::remove_file(old) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(hdf5::Error::from(format!("cannot replace {}: {e}", old.display())));
+                }
+                _ => {}
+            }
+        }
+        let partial = partial_path(path);
+        let built = Writer::build(path, &partial, st, prov, opts).and_then(|w| {
+            std::fs::rename(&partial, path)
+                .map_err(|e| hdf5::Error::from(format!("cannot rename {} to it: {e}", partial.display())))?;
+            Ok(w)
+        });
+        if built.is_err() {
+            let _ = std::fs::remove_file(&partial);
+        }
+        built
+    }
+
+    /// Creates the file at `partial` with everything but the frames, flushed.
+    fn build(path: &Path, partial: &Path, st: &StaticData, prov: &Provenance, opts: WriteOptions) -> Result<Writer> {
         let cache = opts.chunk_cache_bytes;
         let file = File::with_options()
             .with_fapl(|p| {
                 p.libver_bounds(hdf5::file::LibraryVersion::Earliest, hdf5::file::LibraryVersion::V110)
                     .chunk_cache(1009, cache, 1.0)
+                    .mdc_config(&metadata_held_until_flush())
             })
-            .create(path)?;
+            // Space freed between flushes (a partly filled chunk written at a
+            // flush, then rewritten larger) is never reused: the last flushed
+            // index may still point at it, so a kill before the next flush
+            // would leave it pointing at other data.
+            .with_fcpl(|p| p.file_space_strategy(hdf5::file::FileSpaceStrategy::None))
+            .create(partial)?;
         let (n, g, nl, nw) = (st.discs(), st.grains(), st.discs_per_grain as usize, st.walls.len());
 
         // H5MD root.

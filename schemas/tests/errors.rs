@@ -107,3 +107,20 @@ fn contacts_not_recorded_name_the_setting_and_other_files_are_refused() {
     assert!(open_err(&text).contains("not a readable HDF5 file"));
     assert!(open_err(&path.with_extension("nothing")).contains("no such file"));
 }
+
+#[test]
+fn steps_that_go_back_are_unwritten_rows_and_refused() {
+    // A run killed inside a flush can index a row it never wrote: its step
+    // reads as the fill value 0, after frames at steps 0, 100, 200.
+    let path = recorded("steps");
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let step = f.dataset("particles/discs/position/step").unwrap();
+        step.write_slice(&[0u64][..], ndarray::s![2..3]).unwrap();
+    }
+    let e = open_err(&path);
+    assert!(
+        e.contains("particles/discs/position/step is truncated: 2 entries where 3"),
+        "{e}"
+    );
+}

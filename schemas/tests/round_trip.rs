@@ -63,3 +63,27 @@ fn discs_round_trip_exactly() {
 fn rods_round_trip_exactly() {
     round_trip(4, 3);
 }
+
+#[test]
+fn a_file_takes_its_name_only_once_created_and_replaces_an_earlier_one() {
+    let dir = std::env::temp_dir().join(format!("schemas-rt-{}-name", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.h5");
+    // An earlier run's file and sidecars, here unreadable.
+    let (xdmf3, xdmf2) = (dir.join("run.xdmf"), dir.join("run.xdmf2"));
+    for p in [&path, &xdmf3, &xdmf2] {
+        std::fs::write(p, "an earlier run").unwrap();
+    }
+    let st = statics(3, 1);
+    let w = Writer::create(&path, &st, &provenance(), WriteOptions::default()).unwrap();
+    assert!(!partial_path(&path).exists(), "the partial name is gone once created");
+    assert!(!xdmf3.exists() && !xdmf2.exists(), "the earlier sidecars are removed");
+    drop(w);
+    // Created and closed without a frame: it opens, with its static data.
+    let r = Recording::open(&path).unwrap();
+    assert_eq!(r.statics, st);
+    assert_eq!(r.status, Status::Running);
+    assert_eq!(r.frames(), 0);
+    assert_eq!(partial_path(&path), dir.join("run.h5.partial"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

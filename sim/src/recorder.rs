@@ -115,9 +115,11 @@ impl Recorder {
         let thread = std::thread::Builder::new()
             .name("recorder".into())
             .spawn(move || {
-                lower_priority();
                 match Writer::create(&thread_path, &statics, &provenance, opts) {
                     Ok(w) => {
+                        // Created at normal priority (the run waits for it); the
+                        // frames are written in the idle class.
+                        lower_priority();
                         let _ = ready_tx.send(Ok(()));
                         write_loop(w, receiver, flush, &thread_failed)
                     }

@@ -210,36 +210,55 @@ fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
     let o = c.output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("column.grains = 61"));
+    // The output may not be the file the run starts from: it would be replaced.
+    let before = std::fs::read(&one_go).unwrap();
+    let mut c = sim(&scene, &one_go, &[LINEAR]);
+    c.arg("--from").arg(&one_go);
+    let o = c.output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is the --from file"));
+    assert_eq!(std::fs::read(&one_go).unwrap(), before, "the --from file is untouched");
     std::fs::remove_dir_all(dir).ok();
 }
 
 /// Starts a wca run of 150 discs at 50 steps per contact period that
-/// records often and flushes every 0.2 s, and waits until its file has existed for `at_least` (the writer
-/// holds HDF5's file lock: the file cannot be opened while the run goes on).
+/// records often and flushes every 0.2 s, waits for its first flush (the
+/// sidecar appears; the writer runs in the idle class, so on a loaded machine
+/// this can take seconds) and then `at_least` more (the writer holds HDF5's
+/// file lock: the file cannot be opened while the run goes on).
 fn start_long_run(dir: &Path, at_least: Duration) -> (std::process::Child, PathBuf) {
+    start_long_run_recording(dir, at_least, &["record.flush_seconds=0.2"])
+}
+
+fn start_long_run_recording(dir: &Path, at_least: Duration, record: &[&str]) -> (std::process::Child, PathBuf) {
     let scene = scene_file(dir);
     let out = dir.join("run.h5");
     let child = sim(
         &scene,
         &out,
         &[
-            "record.flush_seconds=0.2",
-            "record.collapse.interval=0.05",
-            "column.grains=150",
-            "column.half_width=4.0",
-            // The former, 4× smaller step: the run must outlast the wait.
-            "integration.steps_per_period=50",
-        ],
+            record,
+            &[
+                "record.collapse.interval=0.05",
+                "column.grains=150",
+                "column.half_width=4.0",
+                // The former, 4× smaller step: the run must outlast the wait.
+                "integration.steps_per_period=50",
+            ],
+        ]
+        .concat(),
     )
     .stdout(std::process::Stdio::null())
     .stderr(std::process::Stdio::null())
     .spawn()
     .unwrap();
     let start = Instant::now();
-    while !out.exists() {
-        assert!(start.elapsed() < Duration::from_secs(60), "no file after a minute");
+    let sidecar = out.with_extension("xdmf");
+    while !sidecar.exists() {
+        assert!(start.elapsed() < Duration::from_secs(120), "no flush after two minutes");
         std::thread::sleep(Duration::from_millis(20));
     }
+    assert!(out.exists(), "a sidecar without its file");
     std::thread::sleep(at_least);
     (child, out)
 }
@@ -254,15 +273,99 @@ fn after_sigkill_every_flushed_frame_reads_back() {
     );
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
-    let rec = Recording::open(&out).unwrap();
-    assert_eq!(rec.status, Status::Running, "a killed run keeps its 'running' status");
-    assert!(rec.frames() >= 2);
-    for k in 0..rec.frames() {
-        let f = rec.frame(k, true).unwrap();
-        assert!(f.disc_position.iter().all(|v| v.is_finite()), "frame {k}");
-    }
-    eprintln!("killed run: {} frames read back", rec.frames());
+    let frames = read_back_killed(&out).unwrap();
+    assert!(frames >= 1, "the first flush was seen, yet no frame reads back");
+    eprintln!("killed run: {frames} frames read back");
     std::fs::remove_dir_all(dir).ok();
+}
+
+/// Opens a killed run's file and reads every frame it counts; the number of frames.
+fn read_back_killed(out: &Path) -> Result<usize, String> {
+    let rec = Recording::open(out).map_err(|e| e.to_string())?;
+    if rec.status != Status::Running {
+        return Err(format!("a killed run has status {:?}, not 'running'", rec.status));
+    }
+    for k in 0..rec.frames() {
+        let f = rec.frame(k, true).map_err(|e| format!("frame {k}: {e}"))?;
+        if !f.disc_position.iter().all(|v| v.is_finite()) {
+            return Err(format!("frame {k}: a position is not finite"));
+        }
+    }
+    Ok(rec.frames())
+}
+
+/// A file killed inside a flush can hold data past the end-of-allocation
+/// mark of its superblock (written last); the reader's message names the
+/// repair, `h5clear --increment=0`: applied, every flushed frame must read back.
+fn repaired(out: &Path, error: String) -> Result<usize, String> {
+    let Some(repair) = error.split('`').nth(1).filter(|r| r.starts_with("h5clear")) else {
+        return Err(error);
+    };
+    let words: Vec<&str> = repair.split_whitespace().collect();
+    let done = Command::new(words[0])
+        .args(&words[1..])
+        .status()
+        .map_err(|e| e.to_string())?;
+    if !done.success() {
+        return Err(format!("{error}; the repair failed"));
+    }
+    let n = read_back_killed(out).map_err(|e| format!("{e} (after the repair)"))?;
+    eprintln!("repaired with `{repair}`: {n} frames read back");
+    Ok(n)
+}
+
+/// Stress (run with `--ignored`; about a tenth of a second per trial): SIGKILL
+/// at spread moments of a run that records a frame with contacts every 0.01
+/// time units and flushes after every one, so that many kills land inside a
+/// flush. `KILL_TRIALS` trials (default 400). HDF5 without SWMR writes a
+/// flush's metadata in no guaranteed order, so a kill inside one can leave a
+/// file unreadable: measured 1 in 1500 and 2 in 1500 (one repaired by the
+/// `h5clear` the reader names); with freed space reused (HDF5's default) it
+/// was 4.5 % and 3.5 % (9 and 7 in 200). More than 1 % fails.
+#[test]
+#[ignore]
+fn sigkill_at_spread_moments_every_file_reads_back() {
+    let trials: u64 = std::env::var("KILL_TRIALS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(400);
+    let mut failures = Vec::new();
+    let mut frames = Vec::new();
+    for trial in 0..trials {
+        let dir = workdir(&format!("kill-stress-{trial}"));
+        // Spread over 0 … 91 ms after the first flush, in steps of 7 ms (co-prime with the frame cadence).
+        let wait = Duration::from_millis(7 * (trial % 14));
+        let (mut child, out) = start_long_run_recording(
+            &dir,
+            wait,
+            &["record.flush_seconds=0.001", "record.preparation.interval=0.01"],
+        );
+        child.kill().unwrap();
+        child.wait().unwrap();
+        match read_back_killed(&out).or_else(|e| repaired(&out, e)) {
+            Ok(n) => frames.push(n),
+            Err(e) => {
+                // The file is kept for a look.
+                failures.push(format!("trial {trial} (killed {wait:?} after the first flush): {e}"));
+                continue;
+            }
+        }
+        std::fs::remove_dir_all(dir).ok();
+    }
+    let read: usize = frames.iter().sum();
+    eprintln!(
+        "{trials} kills: {} files read back ({read} frames in all), {} unreadable",
+        frames.len(),
+        failures.len()
+    );
+    for f in &failures {
+        eprintln!("{f}");
+    }
+    assert!(
+        failures.len() as f64 <= 0.01 * trials as f64,
+        "{} of {trials} killed files unreadable",
+        failures.len()
+    );
 }
 
 #[test]

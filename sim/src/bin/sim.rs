@@ -1,7 +1,7 @@
 //! `sim`: runs column scenes.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -296,6 +296,19 @@ fn run(args: RunArgs) -> ExitCode {
             .unwrap_or("run".into());
         PathBuf::from("out").join(format!("{stem}.h5"))
     });
+    if let Some(from) = &args.from {
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if same(from, &output) {
+            eprintln!(
+                "error: the output {} is the --from file: the run would replace the preparation it starts from; choose another -o",
+                output.display()
+            );
+            return ExitCode::from(2);
+        }
+    }
     let threads = effective_threads(scene.run.threads);
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
         Ok(p) => p,
