@@ -11,7 +11,10 @@
 //! particle-steps per second, the per-phase breakdown of the median run,
 //! the neighbour-list builds, and a checksum of the final state (equal
 //! checksums: bit-identical trajectories). With `STEP_RATE_WALLS=keep` in
-//! the environment the side walls stay (for the cost of wall work).
+//! the environment the side walls stay (for the cost of wall work); with
+//! `STEP_RATE_WORK=on` the dissipated energy is summed every step (as
+//! recording does); with `STEP_RATE_FRAME_EVERY=K` a frame with its
+//! contacts is built every K steps (as the recorder builds them, not written).
 
 use std::path::Path;
 use std::time::Instant;
@@ -38,14 +41,26 @@ fn main() -> anyhow::Result<()> {
         column.world.remove_wall("left wall");
         column.world.remove_wall("right wall");
     }
+    if std::env::var("STEP_RATE_WORK").as_deref() == Ok("on") {
+        column.world.set_work_tracking(true);
+    }
+    let frame_every: usize = match std::env::var("STEP_RATE_FRAME_EVERY") {
+        Ok(v) => v.parse()?,
+        Err(_) => 0,
+    };
     let start = column.world.clone();
     let mut runs = Vec::new();
+    let mut kept = 0;
     for _ in 0..repeats {
         let mut w = start.clone();
         let t = Instant::now();
         pool.install(|| -> anyhow::Result<()> {
-            for _ in 0..steps {
+            for k in 1..=steps {
                 w.step()?;
+                if frame_every > 0 && k % frame_every == 0 {
+                    let f = sim::snapshot::frame_of(&w, 1, w.time, true);
+                    kept += f.contacts.map_or(0, |c| c.len());
+                }
             }
             Ok(())
         })?;
@@ -85,6 +100,9 @@ fn main() -> anyhow::Result<()> {
         w.list().pairs.len(),
         w.contact_count()
     );
+    if frame_every > 0 {
+        println!("frames with contacts every {frame_every} steps ({kept} contacts in all)");
+    }
     println!("checksum {checksum:016x}");
     Ok(())
 }

@@ -9,7 +9,7 @@
 //! multiply and an add, so the vector and scalar builds give the same bits.
 //! On x86-64 the widest vector unit the processor has is chosen at run time.
 
-use crate::contact::{ContactParams, Dissipation};
+use crate::contact::ContactParams;
 use crate::forces::{ContactTotals, DiscState};
 use crate::law::ElasticLaw;
 
@@ -35,7 +35,8 @@ pub struct Lanes {
 }
 
 /// What [`compute`] gives per lane: the force on i (−force on j), the
-/// torques about each centre, and (with WORK) the energy dissipated.
+/// torques about each centre, and (with WORK) the energy dissipated, added
+/// to what the lane held (so that a run of batches sums it lane by lane).
 #[derive(Clone, Copy)]
 pub struct LaneForces {
     pub fx: [f64; BATCH],
@@ -111,7 +112,7 @@ impl Lanes {
 /// δ = r_i + r_j − |x_i − x_j|, F_n = f_el(δ) + β_n·δ̇ (clamped at zero when
 /// asked), ξ ← ξ + v_t·dt, F_t = −κ_t·ξ capped at μ·|F_n|. Lanes that do not
 /// touch get zero force and a forgotten spring (with WORK, its energy in
-/// `friction_work`).
+/// `friction_work`). The work is added to `out`'s lanes, not stored.
 #[inline(always)]
 pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
@@ -158,7 +159,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
             if WORK {
                 let slide = -(tangential * vt * dt + 0.5 * kt * (spring * spring - old * old));
                 let opened = 0.5 * kt * old * old;
-                out.friction_work[k] = if contact {
+                out.friction_work[k] += if contact {
                     if sliding { slide } else { 0.0 }
                 } else {
                     opened
@@ -166,7 +167,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
             }
         }
         if WORK {
-            out.damping_work[k] = if contact {
+            out.damping_work[k] += if contact {
                 (normal - elastic) * approach * dt
             } else {
                 0.0
@@ -181,7 +182,10 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 
 /// Computes pairs `pairs` (springs `xi`, updated in place) batch by batch
 /// and hands each batch's forces to `each(pairs of the batch, forces)`;
-/// returns the checks and dissipation, summed per batch in pair order.
+/// returns the checks and dissipation. The dissipation is summed lane by
+/// lane over the batches (independent sums the vector unit adds at once),
+/// then over the lanes in order: a fixed order, so the same bits whatever
+/// the thread count.
 #[inline(always)]
 pub fn for_each_batch<L, const FRICTION: bool, const WORK: bool, F>(
     law: &L,
@@ -196,9 +200,9 @@ where
     L: ElasticLaw,
     F: FnMut(&[[u32; 2]], &LaneForces),
 {
-    let mut totals = ContactTotals::default();
     let mut lanes = Lanes::default();
     let mut forces = LaneForces::default();
+    let mut exceeded = [false; BATCH];
     for (p, x) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)) {
         lanes.gather(state, p, x);
         compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
@@ -206,27 +210,22 @@ where
         if FRICTION {
             x.copy_from_slice(&lanes.xi[..x.len()]);
         }
-        add_totals::<WORK>(&forces, p.len(), &mut totals);
+        // Padding lanes (beyond p.len()) touch nothing: no check, no work.
+        for k in 0..BATCH {
+            exceeded[k] |= forces.exceeded[k];
+        }
+    }
+    let mut totals = ContactTotals {
+        exceeded: exceeded.iter().any(|&e| e),
+        ..ContactTotals::default()
+    };
+    if WORK {
+        for k in 0..BATCH {
+            totals.work.normal_damping += forces.damping_work[k];
+            totals.work.friction += forces.friction_work[k];
+        }
     }
     totals
-}
-
-/// Adds the first `len` lanes' checks and dissipation to `totals`, in lane order.
-#[inline(always)]
-fn add_totals<const WORK: bool>(out: &LaneForces, len: usize, totals: &mut ContactTotals) {
-    let mut exceeded = false;
-    for &e in &out.exceeded[..len] {
-        exceeded |= e;
-    }
-    totals.exceeded |= exceeded;
-    if WORK {
-        let mut w = Dissipation::default();
-        for k in 0..len {
-            w.normal_damping += out.damping_work[k];
-            w.friction += out.friction_work[k];
-        }
-        totals.work = totals.work.merge(w);
-    }
 }
 
 /// [`compute`] with the widest vector unit of this processor.
