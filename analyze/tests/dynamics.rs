@@ -167,6 +167,7 @@ fn scripted_contact_histories_give_known_detachment_times() {
         // A preparation frame before: not part of the collapse.
         let mut prep = frames[3].clone();
         prep.time = -1.0;
+        prep.step = 0;
         prep.phase = 0;
         frames.insert(0, prep);
         write(&path, &statics(4, 0.3, 1), &frames);

@@ -2,7 +2,8 @@
 //! (data/scenes/bench-linear.toml, ≈ 11 700 steps) without recording, and
 //! with the recorder at the default cadence (a frame every 0.1, contacts
 //! included: 100 frames), one thread and two; and with only the
-//! dissipated-energy tracking that recording turns on. Target: at most 10 % slower.
+//! dissipated-energy tracking that recording turns on, and the fixed part
+//! of recording alone (file created, one frame, closed). Target: at most 10 % slower.
 //! Each sample starts from the same prepared column and writes a new file.
 
 use std::path::Path;
@@ -91,6 +92,17 @@ fn bench(c: &mut Criterion) {
                     }
                 });
                 kept
+            })
+        });
+        group.bench_function(format!("{threads}-thread/open-and-close-only"), |b| {
+            // The fixed part of "on": the file created, the first frame, closed.
+            b.iter(|| {
+                column.world = start.clone();
+                let path = dir.join("bench-fixed.h5");
+                let mut r = Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
+                r.phase_started(Phase::Collapse, &column.scene.collapse.clone(), &column.world);
+                r.finish(Status::Completed, &column.world, RunSummary::default())
+                    .unwrap();
             })
         });
         group.bench_function(format!("{threads}-thread/on"), |b| {

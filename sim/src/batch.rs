@@ -211,8 +211,8 @@ where
             x.copy_from_slice(&lanes.xi[..x.len()]);
         }
         // Padding lanes (beyond p.len()) touch nothing: no check, no work.
-        for k in 0..BATCH {
-            exceeded[k] |= forces.exceeded[k];
+        for (e, &f) in exceeded.iter_mut().zip(&forces.exceeded) {
+            *e |= f;
         }
     }
     let mut totals = ContactTotals {
@@ -220,9 +220,9 @@ where
         ..ContactTotals::default()
     };
     if WORK {
-        for k in 0..BATCH {
-            totals.work.normal_damping += forces.damping_work[k];
-            totals.work.friction += forces.friction_work[k];
+        for (d, f) in forces.damping_work.iter().zip(&forces.friction_work) {
+            totals.work.normal_damping += d;
+            totals.work.friction += f;
         }
     }
     totals

@@ -12,6 +12,7 @@ pub mod law;
 pub mod neighbour;
 
 pub mod par;
+pub mod team;
 
 pub mod rng;
 

@@ -3,8 +3,9 @@
 //! over chunk results run in index order. Results are therefore identical
 //! for any thread count (the chunking never depends on it).
 
-use rayon::prelude::*;
 use std::ops::Range;
+
+use crate::team::Team;
 
 /// A mutable slice shared between the chunks of one pass, each chunk
 /// touching only its own disjoint range.
@@ -47,7 +48,7 @@ pub fn chunk_count(n: usize, chunk: usize) -> usize {
 
 /// Runs `f` on every chunk of `0..n`, storing chunk c's result in
 /// `results[c]` (which must hold `chunk_count(n, chunk)` items). Serial when
-/// `threads == 1`, on the current rayon pool otherwise.
+/// `threads == 1`, on the [`Team`] of `threads` threads otherwise.
 pub fn for_each_chunk<R, F>(threads: usize, n: usize, chunk: usize, results: &mut [R], f: F)
 where
     R: Send,
@@ -61,6 +62,11 @@ where
             *r = f(range(c));
         }
     } else {
-        results.par_iter_mut().enumerate().for_each(|(c, r)| *r = f(range(c)));
+        let shared = Shared::new(results);
+        Team::get(threads).run(count, &|c| {
+            // SAFETY: each chunk index is run once, so each result slot has one writer.
+            let slot = unsafe { shared.range(c..c + 1) };
+            slot[0] = f(range(c));
+        });
     }
 }
