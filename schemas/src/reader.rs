@@ -369,26 +369,23 @@ impl Recording {
             })
             .min()
             .unwrap_or(0);
-        if complete < flushed {
-            return Err(ReadError::Truncated {
-                path: self.path.display().to_string(),
-                dataset: format!("{}/pair", layout::CONTACTS),
-                expected: flushed,
-                found: complete,
-            });
-        }
         // Steps never decrease; a row of a run killed inside a flush can be
         // indexed but unwritten (the fill value, 0): frames end before it.
         let ordered = (1..self.steps.len())
             .find(|&k| self.steps[k] < self.steps[k - 1])
             .unwrap_or(self.steps.len());
-        if ordered < flushed {
-            return Err(ReadError::Truncated {
-                path: self.path.display().to_string(),
-                dataset: layout::STEP.to_string(),
-                expected: flushed,
-                found: ordered,
-            });
+        for (found, dataset) in [
+            (complete, format!("{}/pair", layout::CONTACTS)),
+            (ordered, layout::STEP.to_string()),
+        ] {
+            if found < flushed {
+                return Err(ReadError::Truncated {
+                    path: self.path.display().to_string(),
+                    dataset,
+                    expected: flushed,
+                    found,
+                });
+            }
         }
         let complete = complete.min(ordered);
         self.times.truncate(complete);

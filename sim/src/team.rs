@@ -31,6 +31,9 @@ struct Pass<'a> {
     run: &'a Chunk<'a>,
 }
 
+/// Most threads a team has (a larger count gets this many).
+pub const MAX_THREADS: usize = 256;
+
 /// Most chunks a pass can have on the team (more run on the caller alone).
 const MAX_CHUNKS: usize = 0xffff;
 
@@ -71,37 +74,34 @@ pub struct Team {
 
 impl Team {
     /// The team for `threads` threads in all (the caller and threads − 1
-    /// helpers), started on first use and kept for the process.
+    /// helpers, at most [`MAX_THREADS`]), started on first use and kept for
+    /// the process. Called for every pass: after the first call a lookup is
+    /// one atomic load.
     pub fn get(threads: usize) -> &'static Team {
-        static TEAMS: OnceLock<Mutex<Vec<(usize, &'static Team)>>> = OnceLock::new();
-        let mut teams = TEAMS
-            .get_or_init(|| Mutex::new(Vec::new()))
-            .lock()
-            .unwrap_or_else(|e| e.into_inner());
-        if let Some((_, t)) = teams.iter().find(|(n, _)| *n == threads) {
-            return t;
-        }
-        let team: &'static Team = Box::leak(Box::new(Team {
-            state: AtomicU64::new(0),
-            cursors: (0..threads.max(1)).map(|_| Cursor(AtomicU64::new(0))).collect(),
-            pass: AtomicPtr::new(std::ptr::null_mut()),
-            finished: AtomicUsize::new(0),
-            panicked: Mutex::new(None),
-            busy: Mutex::new(()),
-            sleepers: AtomicUsize::new(0),
-            wake: (Mutex::new(()), Condvar::new()),
-        }));
-        for k in 1..threads {
-            let spawned = std::thread::Builder::new()
-                .name(format!("team-{threads}-{k}"))
-                .spawn(move || team.help(k));
-            if spawned.is_err() {
-                // Fewer helpers only means fewer hands: the caller runs what is left.
-                break;
+        static TEAMS: [OnceLock<&'static Team>; MAX_THREADS] = [const { OnceLock::new() }; MAX_THREADS];
+        let threads = threads.clamp(1, MAX_THREADS);
+        TEAMS[threads - 1].get_or_init(|| {
+            let team: &'static Team = Box::leak(Box::new(Team {
+                state: AtomicU64::new(0),
+                cursors: (0..threads).map(|_| Cursor(AtomicU64::new(0))).collect(),
+                pass: AtomicPtr::new(std::ptr::null_mut()),
+                finished: AtomicUsize::new(0),
+                panicked: Mutex::new(None),
+                busy: Mutex::new(()),
+                sleepers: AtomicUsize::new(0),
+                wake: (Mutex::new(()), Condvar::new()),
+            }));
+            for k in 1..threads {
+                let spawned = std::thread::Builder::new()
+                    .name(format!("team-{threads}-{k}"))
+                    .spawn(move || team.help(k));
+                if spawned.is_err() {
+                    // Fewer helpers only means fewer hands: the caller runs what is left.
+                    break;
+                }
             }
-        }
-        teams.push((threads, team));
-        team
+            team
+        })
     }
 
     /// Runs chunks `0..count` of `run` on the team, or alone when the team

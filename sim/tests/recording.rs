@@ -324,7 +324,7 @@ fn repaired(out: &Path, error: String) -> Result<usize, String> {
 /// was 4.5 % and 3.5 % (9 and 7 in 200). More than 1 % fails.
 #[test]
 #[ignore]
-fn sigkill_at_spread_moments_every_file_reads_back() {
+fn sigkill_at_spread_moments_at_most_one_file_in_a_hundred_is_unreadable() {
     let trials: u64 = std::env::var("KILL_TRIALS")
         .ok()
         .and_then(|v| v.parse().ok())
