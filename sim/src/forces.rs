@@ -1,10 +1,11 @@
-//! The force loop: pair forces over the neighbour list (in parallel, each
-//! pair writing its own slot), then a gather per disc over its incidence
-//! list in a fixed order, plus the walls. Forces are in the contact frame of
+//! The force loop: pair forces over the neighbour list block by block of
+//! discs (in parallel, each block summing into its own discs), then a pass
+//! per disc that adds the pairs from earlier blocks in a fixed order, plus
+//! the walls. Forces are in the contact frame of
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
-use crate::batch::{BATCH, for_each_batch};
+use crate::batch::for_each_batch;
 use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::ElasticLaw;
 use crate::neighbour::NeighbourList;
@@ -53,37 +54,9 @@ impl ContactTotals {
     }
 }
 
-/// Computes the forces of pairs `pairs` (with their springs `xi`) into
-/// `out`, in batches of [`BATCH`] lanes; the checks and dissipation are
-/// summed per batch, in pair order.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub fn pair_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
-    state: &[DiscState],
-    pairs: &[[u32; 2]],
-    xi: &mut [f64],
-    out: &mut [PairForce],
-) -> ContactTotals {
-    let mut out = out.chunks_mut(BATCH);
-    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, |_, forces| {
-        let out = out.next().expect("one output slice per batch");
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = PairForce {
-                fx: forces.fx[k],
-                fy: forces.fy[k],
-                torque_i: forces.torque_i[k],
-                torque_j: forces.torque_j[k],
-            };
-        }
-    })
-}
-
-/// Pair forces on a disc from pairs (k, d) in which it is second, summed
-/// while the serial pass walks the discs before it (scratch of that pass;
-/// all zero between passes).
+/// Pair forces on a disc from pairs of its own block, summed in list order
+/// while its block's pass runs (scratch of the force pass: all zero
+/// between steps, as the gather takes them).
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
 pub struct PendingSum {
@@ -101,63 +74,66 @@ impl PendingSum {
     }
 }
 
-/// Serial pass over the list in batches of [`BATCH`] pairs: each pair's
-/// force is added to the pending sums of both its discs in list order, so
-/// each disc receives its terms in the order [`gather_pairs`] sums them;
-/// the checks are summed per batch and per `chunk` pairs, as the parallel
-/// pass (one [`pair_forces`] call per chunk) sums them. Both paths give the
-/// same bits (non-contacts add zeros, which leave every sum as it is).
+/// The pair pass of one block of discs `discs` (see [`crate::neighbour::DISCS_PER_BLOCK`]):
+/// `pairs` are the block's pairs (first disc in the block) with their
+/// springs `xi`, `pending` the block's discs' sums and `cross` the block's
+/// slots of the per-pair output. Each pair's force goes to its first disc's
+/// pending sum and, when its second disc is in the block too, to that
+/// one's; otherwise it is stored in `cross` for the second disc's gather
+/// ([`add_cross_pairs`]). The block owns every slot it writes, so blocks run
+/// in parallel, and every disc's terms are summed in an order fixed by the
+/// list alone: the same bits for any thread count.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn pair_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
     state: &[DiscState],
-    list: &mut NeighbourList,
+    pairs: &[[u32; 2]],
+    xi: &mut [f64],
+    discs: std::ops::Range<usize>,
     pending: &mut [PendingSum],
-    chunk: usize,
+    cross: &mut [PairForce],
 ) -> ContactTotals {
-    let (pairs, xi) = list.pairs_and_springs();
-    assert!(pending.len() == state.len() && xi.len() == pairs.len());
-    assert!(chunk % BATCH == 0);
-    let mut totals = ContactTotals::default();
-    for (p, x) in pairs.chunks(chunk).zip(xi.chunks_mut(chunk)) {
-        let chunk_totals = for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, p, x, |p, forces| {
-            for (k, pair) in p.iter().enumerate() {
-                let (i, j) = (pair[0] as usize, pair[1] as usize);
-                let a = &mut pending[i];
-                a.fx += forces.fx[k];
-                a.fy += forces.fy[k];
-                a.torque += forces.torque_i[k];
-                let q = &mut pending[j];
-                q.fx -= forces.fx[k];
-                q.fy -= forces.fy[k];
+    assert!(xi.len() == pairs.len() && cross.len() == pairs.len() && pending.len() == discs.len());
+    let (base, end) = (discs.start, discs.end as u32);
+    let mut slot = 0;
+    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, |p, forces| {
+        for (k, pair) in p.iter().enumerate() {
+            let (fx, fy) = (forces.fx[k], forces.fy[k]);
+            let a = &mut pending[pair[0] as usize - base];
+            a.fx += fx;
+            a.fy += fy;
+            a.torque += forces.torque_i[k];
+            if pair[1] < end {
+                let q = &mut pending[pair[1] as usize - base];
+                q.fx -= fx;
+                q.fy -= fy;
                 q.torque += forces.torque_j[k];
+            } else {
+                cross[slot + k] = PairForce {
+                    fx,
+                    fy,
+                    torque_i: forces.torque_i[k],
+                    torque_j: forces.torque_j[k],
+                };
             }
-        });
-        totals = totals.merge(chunk_totals);
-    }
-    totals
+        }
+        slot += p.len();
+    })
 }
 
-/// Sum of the pair forces on disc `disc` in increasing pair order (pairs
-/// where it is second, then its own): (fx, fy, torque about its centre).
+/// Adds to `sum` the forces of the cross pairs (i, disc) of disc `disc`
+/// (first disc in an earlier block), in pair order, from the pass's output.
 #[inline(always)]
-pub fn gather_pairs(list: &NeighbourList, out: &[PairForce], disc: usize) -> (f64, f64, f64) {
-    let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
-    for &p in list.reverse_pairs(disc) {
+pub fn add_cross_pairs(list: &NeighbourList, out: &[PairForce], disc: usize, sum: &mut (f64, f64, f64)) {
+    for &p in list.cross_pairs(disc) {
         let pf = &out[p as usize];
-        sx -= pf.fx;
-        sy -= pf.fy;
-        st += pf.torque_j;
+        sum.0 -= pf.fx;
+        sum.1 -= pf.fy;
+        sum.2 += pf.torque_j;
     }
-    for pf in &out[list.own_pairs(disc)] {
-        sx += pf.fx;
-        sy += pf.fy;
-        st += pf.torque_i;
-    }
-    (sx, sy, st)
 }
 
 /// Adds the forces of the active walls on one disc to (sx, sy, st),

@@ -5,10 +5,17 @@
 //!
 //! The list is a half list sorted by (i, j), i < j, discs of different
 //! grains only. The tangential history ξ of each pair lives beside it and is
-//! carried over to the new list at a rebuild. For the force gather every
-//! disc d has its own pairs (d, j) as a contiguous range and a list of the
-//! pairs (i, d) in which it is the second disc, both in increasing pair
-//! order: the order of summation is fixed, whatever the thread count.
+//! carried over to the new list at a rebuild. Discs are cut into blocks of
+//! [`DISCS_PER_BLOCK`] by index; a block's pairs (those whose first disc is
+//! in it) are a contiguous range of the list, and every disc has the list
+//! of its cross pairs: pairs (i, d) with i in an earlier block, in pair
+//! order. The force pass sums a block's pairs into its own discs and leaves
+//! the cross pairs to a gather, so the order of summation is fixed by the
+//! list, whatever the thread count.
+
+/// Discs per block of the force pass. Grains are numbered row by row up
+/// the column, so most of a block's pairs stay inside it.
+pub const DISCS_PER_BLOCK: usize = 128;
 
 /// Verlet neighbour list with per-pair tangential history.
 #[derive(Clone, Debug, Default)]
@@ -21,9 +28,10 @@ pub struct NeighbourList {
     pub xi: Vec<f64>,
     /// Pairs of disc i are `start[i]..start[i + 1]`.
     start: Vec<u32>,
-    /// Pairs (i, d) with d second are `reverse[reverse_start[d]..reverse_start[d + 1]]`.
-    pub reverse_start: Vec<u32>,
-    pub reverse: Vec<u32>,
+    /// Cross pairs (i, d), i in an earlier block than d, are
+    /// `cross[cross_start[d]..cross_start[d + 1]]`, in pair order.
+    cross_start: Vec<u32>,
+    cross: Vec<u32>,
     /// Disc positions at the last build.
     ref_x: Vec<f64>,
     ref_y: Vec<f64>,
@@ -230,23 +238,27 @@ impl NeighbourList {
             }
         }
 
-        // Reverse lists (pairs in which a disc is second), in pair order.
-        self.reverse_start.clear();
-        self.reverse_start.resize(n + 1, 0);
+        // Cross lists (pairs (i, d) with i in an earlier block), in pair order.
+        self.cross_start.clear();
+        self.cross_start.resize(n + 1, 0);
         for p in &self.pairs {
-            self.reverse_start[p[1] as usize + 1] += 1;
+            if is_cross(p) {
+                self.cross_start[p[1] as usize + 1] += 1;
+            }
         }
         for d in 0..n {
-            self.reverse_start[d + 1] += self.reverse_start[d];
+            self.cross_start[d + 1] += self.cross_start[d];
         }
-        self.reverse.clear();
-        self.reverse.resize(self.pairs.len(), 0);
+        self.cross.clear();
+        self.cross.resize(self.cross_start[n] as usize, 0);
         self.old_start.clear();
-        self.old_start.extend_from_slice(&self.reverse_start[..n]);
+        self.old_start.extend_from_slice(&self.cross_start[..n]);
         for (k, p) in self.pairs.iter().enumerate() {
-            let slot = &mut self.old_start[p[1] as usize];
-            self.reverse[*slot as usize] = k as u32;
-            *slot += 1;
+            if is_cross(p) {
+                let slot = &mut self.old_start[p[1] as usize];
+                self.cross[*slot as usize] = k as u32;
+                *slot += 1;
+            }
         }
 
         self.ref_x.clear();
@@ -266,10 +278,16 @@ impl NeighbourList {
         self.start[d] as usize..self.start[d + 1] as usize
     }
 
-    /// Pairs (i, d) in which disc d is second, in pair order.
+    /// Pairs whose first disc is in `discs` (a contiguous range of the list).
     #[inline(always)]
-    pub fn reverse_pairs(&self, d: usize) -> &[u32] {
-        &self.reverse[self.reverse_start[d] as usize..self.reverse_start[d + 1] as usize]
+    pub fn pairs_of(&self, discs: std::ops::Range<usize>) -> std::ops::Range<usize> {
+        self.start[discs.start] as usize..self.start[discs.end] as usize
+    }
+
+    /// Cross pairs (i, d) of disc d (i in an earlier block), in pair order.
+    #[inline(always)]
+    pub fn cross_pairs(&self, d: usize) -> &[u32] {
+        &self.cross[self.cross_start[d] as usize..self.cross_start[d + 1] as usize]
     }
 
     /// Index of pair (i, j), i < j, if listed.
@@ -291,6 +309,12 @@ struct SortedDisc {
     radius: f64,
     index: u32,
     grain: u32,
+}
+
+/// Whether pair (i, j) crosses from one block into a later one.
+#[inline(always)]
+fn is_cross(p: &[u32; 2]) -> bool {
+    p[0] as usize / DISCS_PER_BLOCK != p[1] as usize / DISCS_PER_BLOCK
 }
 
 /// max_i (x_i − x0_i)² + (y_i − y0_i)².
@@ -348,21 +372,34 @@ mod tests {
             }
         }
         assert!(kept > 0);
-        // Every pair appears once as own and once as reverse, in pair order.
-        let mut seen = vec![0u8; list.pairs.len()];
+        // Every pair is its first disc's own; a pair across blocks is
+        // also in its second disc's cross list, once, in pair order.
+        let mut own = vec![0u8; list.pairs.len()];
+        let mut crossed = vec![0u8; list.pairs.len()];
         for d in 0..n {
-            let rev = list.reverse_pairs(d);
-            assert!(rev.windows(2).all(|w| w[0] < w[1]));
-            assert!(rev.iter().all(|&p| list.pairs[p as usize][1] as usize == d));
-            assert!(rev.iter().all(|&p| (p as usize) < list.own_pairs(d).start));
-            for &p in rev {
-                seen[p as usize] += 1;
+            let cross = list.cross_pairs(d);
+            assert!(cross.windows(2).all(|w| w[0] < w[1]));
+            for &p in cross {
+                let [i, j] = list.pairs[p as usize];
+                assert_eq!(j as usize, d);
+                assert!((i as usize) / DISCS_PER_BLOCK < d / DISCS_PER_BLOCK);
+                crossed[p as usize] += 1;
             }
             for p in list.own_pairs(d) {
                 assert_eq!(list.pairs[p][0] as usize, d);
-                seen[p] += 1;
+                own[p] += 1;
             }
         }
-        assert!(seen.iter().all(|&s| s == 2));
+        assert!(own.iter().all(|&s| s == 1));
+        for (k, p) in list.pairs.iter().enumerate() {
+            assert_eq!(crossed[k], u8::from(is_cross(p)), "pair {p:?}");
+        }
+        let blocks = n.div_ceil(DISCS_PER_BLOCK);
+        let ranges: Vec<_> = (0..blocks)
+            .map(|b| list.pairs_of(b * DISCS_PER_BLOCK..((b + 1) * DISCS_PER_BLOCK).min(n)))
+            .collect();
+        assert_eq!(ranges.first().map(|r| r.start), Some(0));
+        assert_eq!(ranges.last().map(|r| r.end), Some(list.pairs.len()));
+        assert!(ranges.windows(2).all(|w| w[0].end == w[1].start));
     }
 }

@@ -8,13 +8,11 @@ use std::time::{Duration, Instant};
 
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
-use crate::forces::{
-    ContactTotals, DiscState, PairForce, PendingSum, gather_pairs, pair_forces, pair_pass, wall_forces,
-};
+use crate::forces::{ContactTotals, DiscState, PairForce, PendingSum, add_cross_pairs, block_pass, wall_forces};
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, FirstKick, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList};
 use crate::par::{Shared, chunk_count, for_each_chunk};
 use crate::walls::{MAX_WALLS, Wall};
 
@@ -23,8 +21,6 @@ use crate::walls::{MAX_WALLS, Wall};
 const GRAIN_CHUNK: usize = 256;
 /// Discs per chunk of a per-disc pass.
 const DISC_CHUNK: usize = 256;
-/// Pairs per chunk of the pair pass.
-const PAIR_CHUNK: usize = 256;
 
 /// Everything the step needs besides the state.
 #[derive(Clone, Copy, Debug)]
@@ -177,7 +173,7 @@ impl World {
             pair_out: Vec::new(),
             state: vec![DiscState::default(); n_discs],
             pending: vec![PendingSum::default(); n_discs],
-            pair_checks: Vec::new(),
+            pair_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISCS_PER_BLOCK)],
             disc_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
@@ -367,8 +363,6 @@ impl World {
         self.list
             .build(x, y, &self.discs.radius, &self.discs.grain, keep_history);
         self.pair_out.resize(self.list.pairs.len(), PairForce::default());
-        self.pair_checks
-            .resize(chunk_count(self.list.pairs.len(), PAIR_CHUNK), ContactTotals::default());
     }
 
     /// First kick and drift of every grain (MODEL.md §4); single-disc
@@ -522,31 +516,36 @@ impl World {
         }
         let dt = self.settings.dt;
         let params = self.settings.contact;
-        let serial = self.settings.threads == 1;
-        let mut pair_check = ContactTotals::default();
-        if serial {
-            let list = &mut self.list;
-            pair_check =
-                pair_pass::<L, FRICTION, WORK>(&law, &params, dt, &self.state, list, &mut self.pending, PAIR_CHUNK);
-        } else {
-            let state = &self.state[..];
-            let pairs = &self.list.pairs;
-            let (sxi, sout) = (Shared::new(&mut self.list.xi), Shared::new(&mut self.pair_out));
-            for_each_chunk(
-                self.settings.threads,
-                pairs.len(),
-                PAIR_CHUNK,
-                &mut self.pair_checks,
-                |r| {
-                    // SAFETY: chunks are disjoint ranges of the pair list.
-                    let (xi, out) = unsafe { (sxi.range(r.clone()), sout.range(r.clone())) };
-                    pair_forces::<L, FRICTION, WORK>(&law, &params, dt, state, &pairs[r], xi, out)
-                },
-            );
-            for c in &self.pair_checks {
-                pair_check = pair_check.merge(*c);
-            }
-        }
+        let n_discs = self.state.len();
+        let state = &self.state[..];
+        let (sxi, sout, spending) = (
+            Shared::new(&mut self.list.xi),
+            Shared::new(&mut self.pair_out),
+            Shared::new(&mut self.pending),
+        );
+        let list = &self.list;
+        for_each_chunk(
+            self.settings.threads,
+            n_discs,
+            DISCS_PER_BLOCK,
+            &mut self.pair_checks,
+            |discs| {
+                let pairs = list.pairs_of(discs.clone());
+                // SAFETY: blocks are disjoint disc ranges and own disjoint pair ranges.
+                let (xi, out, pending) = unsafe {
+                    (
+                        sxi.range(pairs.clone()),
+                        sout.range(pairs.clone()),
+                        spending.range(discs.clone()),
+                    )
+                };
+                block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, &list.pairs[pairs], xi, discs, pending, out)
+            },
+        );
+        let pair_check = self
+            .pair_checks
+            .iter()
+            .fold(ContactTotals::default(), |a, b| a.merge(*b));
         let mut totals = if self.rod_path {
             self.gather_discs::<L, FRICTION, WORK>(law);
             self.reduce_and_kick::<DRAG, KICK, WORK>()
@@ -610,11 +609,8 @@ impl World {
             };
             let mut t = GrainTotals::default();
             for (k, i) in r.enumerate() {
-                let mut sum = if threads == 1 {
-                    pending[k].take()
-                } else {
-                    gather_pairs(list, out, i)
-                };
+                let mut sum = pending[k].take();
+                add_cross_pairs(list, out, i, &mut sum);
                 if has_walls {
                     let s = &state[i];
                     let at = [s.x, s.y, s.vx, s.vy, s.omega, s.radius];
@@ -682,11 +678,8 @@ impl World {
             };
             let mut check = ContactTotals::default();
             for (k, i) in r.enumerate() {
-                let mut sum = if threads == 1 {
-                    pending[k].take()
-                } else {
-                    gather_pairs(list, out, i)
-                };
+                let mut sum = pending[k].take();
+                add_cross_pairs(list, out, i, &mut sum);
                 if has_walls {
                     let s = &state[i];
                     let at = [s.x, s.y, s.vx, s.vy, s.omega, s.radius];
