@@ -136,43 +136,125 @@ pub fn add_cross_pairs(list: &NeighbourList, out: &[PairForce], disc: usize, sum
     }
 }
 
-/// Adds the forces of the active walls on one disc to (sx, sy, st),
-/// updating the disc's wall springs.
+/// A disc within reach of a wall at the last list build (a gap below the
+/// skin): the only discs the walls are evaluated for until the next build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NearWall {
+    pub disc: u32,
+    pub wall: u32,
+}
+
+/// The discs near each wall, sorted by (disc, wall): a disc farther than
+/// the skin from a wall cannot touch it before the list is rebuilt (no disc
+/// moves half a skin between builds), and its spring against it is zero.
+pub fn near_walls(walls: &[Wall], x: &[f64], y: &[f64], radius: &[f64], skin: f64, out: &mut Vec<NearWall>) {
+    out.clear();
+    for d in 0..radius.len() {
+        for (k, w) in walls.iter().enumerate() {
+            if w.overlap(x[d], y[d], radius[d]) > -skin {
+                out.push(NearWall {
+                    disc: d as u32,
+                    wall: k as u32,
+                });
+            }
+        }
+    }
+}
+
+/// The entries of `near` (sorted by disc) whose disc is in `discs`.
+pub fn near_walls_of<'a>(near: &'a [NearWall], discs: &std::ops::Range<usize>) -> &'a [NearWall] {
+    let lo = near.partition_point(|e| (e.disc as usize) < discs.start);
+    let hi = near.partition_point(|e| (e.disc as usize) < discs.end);
+    &near[lo..hi]
+}
+
+/// Adds the force of wall `w` (if active) on one disc to (sx, sy, st),
+/// updating the disc's spring against it.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn wall_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
-    walls: &[Wall],
-    state: [f64; 6],
-    springs: &mut [f64; MAX_WALLS],
-    sum: &mut (f64, f64, f64),
+    w: &Wall,
+    state: &DiscState,
+    spring: &mut f64,
+    sum: (&mut f64, &mut f64, &mut f64),
     totals: &mut ContactTotals,
 ) {
-    let [x, y, vx, vy, omega, r] = state;
-    for (w, spring) in walls.iter().zip(springs.iter_mut()) {
-        if !w.active {
-            continue;
-        }
-        let overlap = w.overlap(x, y, r);
-        if overlap <= 0.0 {
-            if FRICTION {
-                if WORK {
-                    totals.work.friction += 0.5 * params.tangential_stiffness * *spring * *spring;
-                }
-                *spring = 0.0;
-            }
-            continue;
-        }
-        totals.exceeded |= overlap >= law.overlap_limit(r, r);
-        let [nx, ny] = w.normal;
-        let a = r - 0.5 * overlap;
-        let approach = -(vx * nx + vy * ny);
-        let vt = vy * nx - vx * ny - a * omega;
-        let (f, _) = resolve::<L, FRICTION, WORK>(law, params, overlap, approach, vt, spring, dt, &mut totals.work);
-        sum.0 += f.normal * nx - f.tangential * ny;
-        sum.1 += f.normal * ny + f.tangential * nx;
-        sum.2 += -a * f.tangential;
+    if !w.active {
+        return;
     }
+    let DiscState {
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        radius: r,
+    } = *state;
+    let overlap = w.overlap(x, y, r);
+    if overlap <= 0.0 {
+        if FRICTION {
+            if WORK {
+                totals.work.friction += 0.5 * params.tangential_stiffness * *spring * *spring;
+            }
+            *spring = 0.0;
+        }
+        return;
+    }
+    totals.exceeded |= overlap >= law.overlap_limit(r, r);
+    let [nx, ny] = w.normal;
+    let a = r - 0.5 * overlap;
+    let approach = -(vx * nx + vy * ny);
+    let vt = vy * nx - vx * ny - a * omega;
+    let (f, _) = resolve::<L, FRICTION, WORK>(law, params, overlap, approach, vt, spring, dt, &mut totals.work);
+    *sum.0 += f.normal * nx - f.tangential * ny;
+    *sum.1 += f.normal * ny + f.tangential * nx;
+    *sum.2 += -a * f.tangential;
+}
+
+/// The pair and wall forces on the discs `discs` (a chunk): pending sums
+/// plus cross pairs into (fx, fy, torque), then the walls of the discs near
+/// them, in (disc, wall) order, so that each disc sums pairs then walls as
+/// one loop over it would. Slices are the chunk's own.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    list: &NeighbourList,
+    out: &[PairForce],
+    (walls, near, state): (&[Wall], &[NearWall], &[DiscState]),
+    discs: std::ops::Range<usize>,
+    pending: &mut [PendingSum],
+    wall_xi: &mut [[f64; MAX_WALLS]],
+    (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
+) -> ContactTotals {
+    let base = discs.start;
+    let len = discs.len();
+    let (fx, fy, tq, pending) = (&mut fx[..len], &mut fy[..len], &mut tq[..len], &mut pending[..len]);
+    for (k, d) in discs.clone().enumerate() {
+        let mut sum = pending[k].take();
+        add_cross_pairs(list, out, d, &mut sum);
+        (fx[k], fy[k], tq[k]) = sum;
+    }
+    let mut totals = ContactTotals::default();
+    for e in near_walls_of(near, &discs) {
+        let (d, k) = (e.disc as usize, e.disc as usize - base);
+        let w = e.wall as usize;
+        let sum = (&mut fx[k], &mut fy[k], &mut tq[k]);
+        wall_force::<L, FRICTION, WORK>(
+            law,
+            params,
+            dt,
+            &walls[w],
+            &state[d],
+            &mut wall_xi[k][w],
+            sum,
+            &mut totals,
+        );
+    }
+    totals
 }

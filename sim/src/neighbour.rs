@@ -17,6 +17,8 @@
 /// the column, so most of a block's pairs stay inside it.
 pub const DISCS_PER_BLOCK: usize = 128;
 
+use crate::par::{Shared, for_each_chunk};
+
 /// Verlet neighbour list with per-pair tangential history.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
@@ -43,8 +45,8 @@ pub struct NeighbourList {
     cell_discs: Vec<u32>,
     /// Disc data copied into cell order: (x, y, radius, grain) per slot.
     sorted: Vec<SortedDisc>,
-    /// Pairs as the stencil finds them, before bucketing by first disc.
-    found: Vec<[u32; 2]>,
+    /// Each build chunk's pairs, before they are joined in chunk order.
+    chunks: Vec<ChunkPairs>,
     old_pairs: Vec<[u32; 2]>,
     old_xi: Vec<f64>,
     old_start: Vec<u32>,
@@ -58,14 +60,11 @@ impl NeighbourList {
         }
     }
 
-    /// Largest squared displacement of a disc since the last build.
-    pub fn max_displacement_squared(&self, x: &[f64], y: &[f64]) -> f64 {
-        max_displacement_squared(x, y, &self.ref_x, &self.ref_y)
-    }
-
-    /// Whether a disc has moved more than half the skin since the last build.
-    pub fn needs_rebuild(&self, x: &[f64], y: &[f64]) -> bool {
-        self.ref_x.len() != x.len() || self.max_displacement_squared(x, y) > self.rebuild_threshold()
+    /// Whether the list must be rebuilt for `discs` discs of which the one
+    /// that moved most moved by √`moved_squared` since the last build (the
+    /// step measures it while it moves them).
+    pub fn needs_rebuild_after(&self, moved_squared: f64, discs: usize) -> bool {
+        self.ref_x.len() != discs || moved_squared > self.rebuild_threshold()
     }
 
     /// (skin/2)²: the squared displacement that triggers a rebuild.
@@ -79,7 +78,9 @@ impl NeighbourList {
 
     /// Rebuilds the list from disc positions; with `keep_history` the
     /// tangential spring of every pair present before and after is kept.
-    pub fn build(&mut self, x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], keep_history: bool) {
+    /// The pair search runs on `threads` threads; the list is the same for any count.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(&mut self, x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], keep_history: bool, threads: usize) {
         let n = x.len();
         self.builds += 1;
         let r_max = radius.iter().copied().fold(0.0, f64::max);
@@ -155,95 +156,57 @@ impl NeighbourList {
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.xi, &mut self.old_xi);
         std::mem::swap(&mut self.start, &mut self.old_start);
-        let had_list = keep_history && self.old_start.len() == n + 1;
+        let old = OldList {
+            pairs: &self.old_pairs,
+            xi: &self.old_xi,
+            start: &self.old_start,
+            present: keep_history && self.old_start.len() == n + 1,
+        };
+        let grid = Grid {
+            nx,
+            ny,
+            skin: self.skin,
+            cell_of: &self.cell_of,
+            cell_start: &self.cell_start,
+            sorted: &self.sorted,
+        };
 
-        // Half stencil in cell order: from slot s, the rest of its cell and
-        // the next cell of the row (one run), and the three cells of the row
-        // above (a second run). Every unordered pair is met once.
-        self.found.clear();
-        for cy in 0..ny {
-            for cx in 0..nx {
-                let c = cy * nx + cx;
-                let same_row_end = self.cell_start[c + 1 + usize::from(cx + 1 < nx)] as usize;
-                let above = (cy + 1 < ny).then(|| {
-                    let row = (cy + 1) * nx;
-                    self.cell_start[row + cx.saturating_sub(1)] as usize
-                        ..self.cell_start[row + (cx + 1).min(nx - 1) + 1] as usize
-                });
-                for s in self.cell_start[c] as usize..self.cell_start[c + 1] as usize {
-                    let a = self.sorted[s];
-                    let reach_a = a.radius + self.skin;
-                    let runs = [s + 1..same_row_end, above.clone().unwrap_or(0..0)];
-                    for run in runs {
-                        // Branch-free: every candidate is written at the end
-                        // of the found pairs, which then grow only when it
-                        // is kept (about half are, at random: a branch on it
-                        // would be mispredicted half the time).
-                        let candidates = &self.sorted[run];
-                        let base = self.found.len();
-                        self.found.resize(base + candidates.len(), [0, 0]);
-                        let out = &mut self.found[base..];
-                        let mut kept = 0;
-                        for (slot, b) in candidates.iter().enumerate() {
-                            let dx = a.x - b.x;
-                            let dy = a.y - b.y;
-                            let range = reach_a + b.radius;
-                            let keep = (a.grain != b.grain) & (dx * dx + dy * dy < range * range);
-                            out[kept.min(slot)] = [a.index.min(b.index), a.index.max(b.index)];
-                            kept += usize::from(keep);
-                        }
-                        self.found.truncate(base + kept);
-                    }
-                }
-            }
+        // Each chunk of discs finds its discs' pairs (i, j), j > i, in the
+        // 3 × 3 cells around i, in parallel, into its own buffer.
+        let chunks = n.div_ceil(BUILD_CHUNK);
+        if self.chunks.len() < chunks {
+            self.chunks.resize_with(chunks, ChunkPairs::default);
         }
-        // Bucket by first disc (counting sort), then order each disc's pairs
-        // by second disc: the list is sorted by (i, j).
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for p in &self.found {
-            self.start[p[0] as usize + 1] += 1;
-        }
-        for i in 0..n {
-            self.start[i + 1] += self.start[i];
-        }
+        let shared = Shared::new(&mut self.chunks[..chunks]);
+        let mut done = vec![(); chunks];
+        for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |discs| {
+            let c = discs.start / BUILD_CHUNK;
+            // SAFETY: each chunk index is run once, so each buffer has one writer.
+            let buffer = &mut unsafe { shared.range(c..c + 1) }[0];
+            buffer.find(discs, &grid, (x, y, radius, grain), &old);
+        });
+
+        // The chunks' pairs in chunk order: the list sorted by (i, j).
         self.pairs.clear();
-        self.pairs.resize(self.found.len(), [0, 0]);
-        self.cell_of.clear();
-        self.cell_of.extend_from_slice(&self.start[..n]);
-        for p in &self.found {
-            let slot = &mut self.cell_of[p[0] as usize];
-            self.pairs[*slot as usize] = *p;
-            *slot += 1;
-        }
-        for i in 0..n {
-            self.pairs[self.start[i] as usize..self.start[i + 1] as usize].sort_unstable_by_key(|p| p[1]);
-        }
-
-        // Carry the tangential history over (merge of two sorted segments).
         self.xi.clear();
-        self.xi.resize(self.pairs.len(), 0.0);
-        if had_list {
-            for i in 0..n {
-                let (mut a, a_end) = (self.old_start[i] as usize, self.old_start[i + 1] as usize);
-                for p in self.start[i] as usize..self.start[i + 1] as usize {
-                    let j = self.pairs[p][1];
-                    while a < a_end && self.old_pairs[a][1] < j {
-                        a += 1;
-                    }
-                    if a < a_end && self.old_pairs[a][1] == j {
-                        self.xi[p] = self.old_xi[a];
-                    }
-                }
+        self.start.clear();
+        self.start.push(0);
+        for buffer in &self.chunks[..chunks] {
+            self.pairs.extend_from_slice(&buffer.pairs);
+            self.xi.extend_from_slice(&buffer.xi);
+            for &count in &buffer.counts {
+                let last = self.start[self.start.len() - 1];
+                self.start.push(last + count);
             }
         }
 
-        // Cross lists (pairs (i, d) with i in an earlier block), in pair order.
+        // Cross lists (pairs (i, d) with i in an earlier block), in pair
+        // order: a counting sort by d of the cross pairs the chunks found.
         self.cross_start.clear();
         self.cross_start.resize(n + 1, 0);
-        for p in &self.pairs {
-            if is_cross(p) {
-                self.cross_start[p[1] as usize + 1] += 1;
+        for buffer in &self.chunks[..chunks] {
+            for &k in &buffer.cross {
+                self.cross_start[buffer.pairs[k as usize][1] as usize + 1] += 1;
             }
         }
         for d in 0..n {
@@ -253,12 +216,14 @@ impl NeighbourList {
         self.cross.resize(self.cross_start[n] as usize, 0);
         self.old_start.clear();
         self.old_start.extend_from_slice(&self.cross_start[..n]);
-        for (k, p) in self.pairs.iter().enumerate() {
-            if is_cross(p) {
-                let slot = &mut self.old_start[p[1] as usize];
-                self.cross[*slot as usize] = k as u32;
+        let mut offset = 0;
+        for buffer in &self.chunks[..chunks] {
+            for &k in &buffer.cross {
+                let slot = &mut self.old_start[buffer.pairs[k as usize][1] as usize];
+                self.cross[*slot as usize] = offset + k;
                 *slot += 1;
             }
+            offset += buffer.pairs.len() as u32;
         }
 
         self.ref_x.clear();
@@ -311,6 +276,121 @@ struct SortedDisc {
     grain: u32,
 }
 
+/// Discs per chunk of the parallel pair search.
+const BUILD_CHUNK: usize = 256;
+
+/// The cell grid of a build, read by every chunk of the pair search.
+struct Grid<'a> {
+    nx: usize,
+    ny: usize,
+    skin: f64,
+    /// Cell of each disc.
+    cell_of: &'a [u32],
+    /// Discs of cell c are `sorted[cell_start[c]..cell_start[c + 1]]`.
+    cell_start: &'a [u32],
+    sorted: &'a [SortedDisc],
+}
+
+/// The list before a build, for carrying the springs over.
+struct OldList<'a> {
+    pairs: &'a [[u32; 2]],
+    xi: &'a [f64],
+    start: &'a [u32],
+    /// False for a first build or when history is not kept.
+    present: bool,
+}
+
+/// One chunk's share of a build: its discs' pairs in list order, their
+/// springs, each disc's number of pairs, and which of its pairs are cross
+/// pairs (indices into its pairs, in order).
+#[derive(Clone, Debug, Default)]
+struct ChunkPairs {
+    pairs: Vec<[u32; 2]>,
+    xi: Vec<f64>,
+    counts: Vec<u32>,
+    cross: Vec<u32>,
+}
+
+impl ChunkPairs {
+    /// Finds the pairs (i, j), j > i, of every disc i of `discs`, each
+    /// disc's sorted by j, with the spring of each pair the old list held.
+    fn find(
+        &mut self,
+        discs: std::ops::Range<usize>,
+        grid: &Grid,
+        (x, y, radius, grain): (&[f64], &[f64], &[f64], &[u32]),
+        old: &OldList,
+    ) {
+        self.pairs.clear();
+        self.xi.clear();
+        self.counts.clear();
+        self.cross.clear();
+        let (nx, ny) = (grid.nx, grid.ny);
+        for i in discs {
+            let (ax, ay, reach_a, ag, ai) = (x[i], y[i], radius[i] + grid.skin, grain[i], i as u32);
+            let c = grid.cell_of[i] as usize;
+            let (cx, cy) = (c % nx, c / nx);
+            // The three cells of a row are one contiguous run of slots.
+            let (left, right) = (cx.saturating_sub(1), (cx + 1).min(nx - 1) + 1);
+            let rows = cy.saturating_sub(1)..(cy + 1).min(ny - 1) + 1;
+            let run =
+                |row: usize| grid.cell_start[row * nx + left] as usize..grid.cell_start[row * nx + right] as usize;
+            let candidates: usize = rows.clone().map(|row| run(row).len()).sum();
+            // Branch-free: every candidate is written at the end of the
+            // pairs, which then grow only when it is kept (a branch on it
+            // would be mispredicted often).
+            let first = self.pairs.len();
+            self.pairs.resize(first + candidates, [0, 0]);
+            let out = &mut self.pairs[first..];
+            let mut kept = 0;
+            for row in rows {
+                for b in &grid.sorted[run(row)] {
+                    let dx = ax - b.x;
+                    let dy = ay - b.y;
+                    let range = reach_a + b.radius;
+                    let keep = (b.index > ai) & (ag != b.grain) & (dx * dx + dy * dy < range * range);
+                    out[kept.min(candidates - 1)] = [ai, b.index];
+                    kept += usize::from(keep);
+                }
+            }
+            self.pairs.truncate(first + kept);
+            let own = &mut self.pairs[first..];
+            // By j (insertion sort: a disc has a few pairs).
+            for k in 1..own.len() {
+                let mut m = k;
+                while m > 0 && own[m - 1][1] > own[m][1] {
+                    own.swap(m - 1, m);
+                    m -= 1;
+                }
+            }
+            // Carry the springs over (merge of two lists sorted by j).
+            let base = self.xi.len();
+            self.xi.resize(base + own.len(), 0.0);
+            if old.present {
+                let xi = &mut self.xi[base..];
+                let (mut a, a_end) = (old.start[i] as usize, old.start[i + 1] as usize);
+                for (p, spring) in own.iter().zip(xi) {
+                    while a < a_end && old.pairs[a][1] < p[1] {
+                        a += 1;
+                    }
+                    if a < a_end && old.pairs[a][1] == p[1] {
+                        *spring = old.xi[a];
+                    }
+                }
+            }
+            self.counts.push(own.len() as u32);
+        }
+        // The cross pairs, without a branch per pair (about one in seven is).
+        self.cross.resize(self.pairs.len(), 0);
+        let mut kept = 0;
+        for (k, p) in self.pairs.iter().enumerate() {
+            self.cross[kept] = k as u32;
+            kept += usize::from(is_cross(p));
+        }
+        self.cross.truncate(kept);
+    }
+}
+
 /// Whether pair (i, j) crosses from one block into a later one.
 #[inline(always)]
 fn is_cross(p: &[u32; 2]) -> bool {
@@ -343,7 +423,7 @@ mod tests {
         let r: Vec<f64> = (0..n).map(|_| rng.range(0.25, 0.35)).collect();
         let grain: Vec<u32> = (0..n as u32).map(|i| i / 2).collect();
         let mut list = NeighbourList::new(0.2);
-        list.build(&x, &y, &r, &grain, true);
+        list.build(&x, &y, &r, &grain, true, 1);
         let mut brute = Vec::new();
         for i in 0..n {
             for j in i + 1..n {
@@ -363,7 +443,10 @@ mod tests {
         for v in x2.iter_mut().step_by(7) {
             *v += 0.15;
         }
-        list.build(&x2, &y, &r, &grain, true);
+        let mut on_two = list.clone();
+        list.build(&x2, &y, &r, &grain, true, 1);
+        on_two.build(&x2, &y, &r, &grain, true, 2);
+        assert_eq!((&on_two.pairs, &on_two.xi), (&list.pairs, &list.xi));
         let mut kept = 0;
         for (p, xi) in before {
             if let Some(k) = list.find(p[0] as usize, p[1] as usize) {

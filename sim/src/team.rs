@@ -3,16 +3,17 @@
 //! A step of a 2000-disc column takes tens of microseconds and runs three
 //! parallel passes; a rayon worker that has gone to sleep between two of
 //! them takes about as long to wake as the pass itself. A team's helpers
-//! spin on the team's state between passes (and sleep only after
-//! [`SPIN`] of nothing to do), so a pass starts on every core at once.
+//! spin on the team's state between passes (and sleep only after [`SPIN`]
+//! of nothing to do), so a pass starts on every core at once.
 //!
-//! A pass is `count` chunks cut into one contiguous block per thread; each
-//! thread claims the chunks of its own block first (so it keeps the same
-//! grains, in its own cache, pass after pass), then those left in the
-//! others'. Each chunk's result goes to its own index, so which thread ran a
-//! chunk never changes the results. Measured against rayon's work stealing
-//! on the 2000-disc bench column at two threads: 31.9 M particle-steps/s
-//! against 28.4–30.5 M (one shared counter instead of blocks: 24 M).
+//! A pass is `count` chunks cut into one contiguous share per thread (the
+//! caller's first), given by the caller: no chunk is handed over between
+//! threads, so each thread keeps the same grains, in its own cache, pass
+//! after pass, and a pass costs one announcement and one "done" per helper
+//! (each a single cache line crossing cores). Balancing the shares is the
+//! caller's job ([`even_split`] when the chunks cost the same). Each
+//! chunk's result goes to its own index, so which thread ran a chunk never
+//! changes the results.
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicPtr, AtomicU64, AtomicUsize, Ordering};
@@ -25,51 +26,41 @@ const SPIN: Duration = Duration::from_micros(200);
 /// One pass: runs chunk `c`.
 type Chunk<'a> = dyn Fn(usize) + Sync + 'a;
 
-/// The pass being run, behind a thin pointer (valid while its chunks are
-/// not all claimed: the caller waits for every claimed chunk to finish).
+/// The pass being run: the chunks and thread k's share of them,
+/// `split[k]..split[k + 1]` (valid until every helper has said it is done).
 struct Pass<'a> {
     run: &'a Chunk<'a>,
+    split: &'a [usize],
 }
 
 /// Most threads a team has (a larger count gets this many).
 pub const MAX_THREADS: usize = 256;
 
-/// Most chunks a pass can have on the team (more run on the caller alone).
-const MAX_CHUNKS: usize = 0xffff;
-
-/// A cursor word: epoch (32 bits, changes with every pass), the end of the
-/// block of chunks (16 bits), the next chunk of it to claim (16 bits).
-fn pack(epoch: u64, end: usize, next: usize) -> u64 {
-    (epoch << 32) | ((end as u64) << 16) | next as u64
-}
-
-fn unpack(cursor: u64) -> (u64, usize, usize) {
-    (
-        cursor >> 32,
-        ((cursor >> 16) & 0xffff) as usize,
-        (cursor & 0xffff) as usize,
-    )
-}
-
-/// A cursor on its own cache line (claims on one do not slow the others).
+/// An atomic on its own cache line (a write to one does not disturb the others).
 #[repr(align(128))]
-struct Cursor(AtomicU64);
+struct Line(AtomicU64);
 
 pub struct Team {
-    /// The epoch of the current pass (helpers watch it).
-    state: AtomicU64,
-    /// Each thread's block of the pass's chunks, in thread order (the
-    /// caller's first): a thread runs its own block first, so each thread
-    /// keeps the same grains pass after pass, then helps with the others'.
-    cursors: Vec<Cursor>,
+    threads: usize,
+    /// The epoch of the current pass (helpers watch it); the pass is
+    /// published before it.
+    state: Line,
     pass: AtomicPtr<Pass<'static>>,
-    /// Chunks of the current pass finished (run or panicked).
-    finished: AtomicUsize,
+    /// The last epoch each helper finished (index 0 unused).
+    done: Vec<Line>,
     panicked: Mutex<Option<Box<dyn std::any::Any + Send>>>,
     /// One caller at a time; others run their pass on their own.
     busy: Mutex<()>,
     sleepers: AtomicUsize,
     wake: (Mutex<()>, Condvar),
+}
+
+/// Shares of `count` chunks for `threads` threads as even as whole chunks allow:
+/// thread k gets `split[k]..split[k + 1]`.
+pub fn even_split(count: usize, threads: usize, split: &mut [usize]) {
+    for (k, s) in split[..=threads].iter_mut().enumerate() {
+        *s = k * count / threads;
+    }
 }
 
 impl Team {
@@ -82,110 +73,113 @@ impl Team {
         let threads = threads.clamp(1, MAX_THREADS);
         TEAMS[threads - 1].get_or_init(|| {
             let team: &'static Team = Box::leak(Box::new(Team {
-                state: AtomicU64::new(0),
-                cursors: (0..threads).map(|_| Cursor(AtomicU64::new(0))).collect(),
+                threads,
+                state: Line(AtomicU64::new(0)),
                 pass: AtomicPtr::new(std::ptr::null_mut()),
-                finished: AtomicUsize::new(0),
+                done: (0..threads).map(|_| Line(AtomicU64::new(0))).collect(),
                 panicked: Mutex::new(None),
                 busy: Mutex::new(()),
                 sleepers: AtomicUsize::new(0),
                 wake: (Mutex::new(()), Condvar::new()),
             }));
+            let mut started = 1;
             for k in 1..threads {
                 let spawned = std::thread::Builder::new()
                     .name(format!("team-{threads}-{k}"))
                     .spawn(move || team.help(k));
                 if spawned.is_err() {
-                    // Fewer helpers only means fewer hands: the caller runs what is left.
                     break;
                 }
+                started += 1;
+            }
+            if started < threads {
+                // Fewer helpers than asked: a team that cannot run its shares runs none.
+                return Box::leak(Box::new(Team {
+                    threads: 1,
+                    state: Line(AtomicU64::new(0)),
+                    pass: AtomicPtr::new(std::ptr::null_mut()),
+                    done: Vec::new(),
+                    panicked: Mutex::new(None),
+                    busy: Mutex::new(()),
+                    sleepers: AtomicUsize::new(0),
+                    wake: (Mutex::new(()), Condvar::new()),
+                }));
             }
             team
         })
     }
 
-    /// Runs chunks `0..count` of `run` on the team, or alone when the team
-    /// is busy with another caller's pass. Returns when every chunk is done;
-    /// a panic in a chunk is raised here once all chunks have finished.
+    /// Number of threads of the team (the caller included).
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Runs chunks `0..count` of `run`, split evenly over the team.
     pub fn run(&self, count: usize, run: &(dyn Fn(usize) + Sync)) {
-        let guard = if count > 1 && count <= MAX_CHUNKS {
+        let mut split = [0; MAX_THREADS + 1];
+        even_split(count, self.threads, &mut split);
+        self.run_split(&split[..=self.threads], run);
+    }
+
+    /// Runs the chunks `split[0]..split[threads]` of `run`, thread k those of
+    /// `split[k]..split[k + 1]` (the caller is thread 0), or all on the
+    /// caller when the team is busy with another caller's pass. Returns when
+    /// every chunk is done; a panic in a chunk is raised here once all
+    /// chunks have finished.
+    pub fn run_split(&self, split: &[usize], run: &(dyn Fn(usize) + Sync)) {
+        assert!(split.len() == self.threads + 1 && split.windows(2).all(|w| w[0] <= w[1]));
+        let all = split[0]..split[self.threads];
+        let guard = if self.threads > 1 && all.len() > 1 {
             self.busy.try_lock().ok()
         } else {
             None
         };
         let Some(_guard) = guard else {
-            (0..count).for_each(run);
+            all.for_each(run);
             return;
         };
-        let pass = Pass { run };
-        self.finished.store(0, Ordering::Relaxed);
+        let pass = Pass { run, split };
         // SAFETY: the pointer is published for this pass only; helpers
-        // dereference it only after claiming one of its chunks, and this
-        // function returns only when every chunk has finished.
+        // dereference it only for an epoch they have not finished, and this
+        // function returns only when every helper has finished this epoch.
         let erased = &pass as *const Pass<'_> as *mut Pass<'static>;
-        self.pass.store(erased, Ordering::SeqCst);
-        let epoch = self.state.load(Ordering::Relaxed).wrapping_add(1) & 0xffff_ffff;
-        let threads = self.cursors.len();
-        for (k, c) in self.cursors.iter().enumerate() {
-            let (start, end) = (k * count / threads, (k + 1) * count / threads);
-            c.0.store(pack(epoch, end, start), Ordering::SeqCst);
-        }
-        self.state.store(epoch, Ordering::SeqCst);
+        self.pass.store(erased, Ordering::Relaxed);
+        let epoch = self.state.0.load(Ordering::Relaxed).wrapping_add(1);
+        self.state.0.store(epoch, Ordering::SeqCst);
         if self.sleepers.load(Ordering::SeqCst) > 0 {
             let _lock = self.wake.0.lock().unwrap_or_else(|e| e.into_inner());
             self.wake.1.notify_all();
         }
-        while self.claim_and_run(epoch, 0) {}
-        while self.finished.load(Ordering::Acquire) < count {
-            std::hint::spin_loop();
+        self.run_share(&pass, 0);
+        for done in &self.done[1..] {
+            while done.0.load(Ordering::Acquire) != epoch {
+                std::hint::spin_loop();
+            }
         }
         if let Some(p) = self.panicked.lock().unwrap_or_else(|e| e.into_inner()).take() {
             resume_unwind(p);
         }
     }
 
-    /// Claims the next chunk of pass `epoch`, from thread `me`'s block
-    /// first, then from the others', and runs it; false when none is left.
-    fn claim_and_run(&self, epoch: u64, me: usize) -> bool {
-        let threads = self.cursors.len();
-        for k in (me..threads).chain(0..me) {
-            let cursor = &self.cursors[k].0;
-            let mut word = cursor.load(Ordering::Acquire);
-            loop {
-                let (e, end, next) = unpack(word);
-                if e != epoch || next >= end {
-                    break;
-                }
-                // Read before the claim: a successful claim proves the pass
-                // was still this one (the pointer is stored before the
-                // cursors that announce it), so the pointer read here is its own.
-                let pass = self.pass.load(Ordering::Acquire);
-                match cursor.compare_exchange_weak(word, word + 1, Ordering::AcqRel, Ordering::Acquire) {
-                    Ok(_) => {
-                        // SAFETY: chunk `next` of this pass is claimed and not
-                        // finished, so the caller is still waiting and `pass` lives.
-                        let run = unsafe { (*pass).run };
-                        if let Err(p) = catch_unwind(AssertUnwindSafe(|| run(next))) {
-                            self.panicked.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(p);
-                        }
-                        self.finished.fetch_add(1, Ordering::Release);
-                        return true;
-                    }
-                    Err(now) => word = now,
-                }
+    /// Runs thread `me`'s share of `pass`, keeping a panic for the caller.
+    fn run_share(&self, pass: &Pass<'_>, me: usize) {
+        for c in pass.split[me]..pass.split[me + 1] {
+            if let Err(p) = catch_unwind(AssertUnwindSafe(|| (pass.run)(c))) {
+                self.panicked.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(p);
             }
         }
-        false
     }
 
-    /// A helper's life: take part in every pass, spin between passes, sleep after [`SPIN`] idle.
+    /// A helper's life: run its share of every pass, spin between passes,
+    /// sleep after [`SPIN`] idle.
     fn help(&self, me: usize) {
-        let mut seen = self.state.load(Ordering::Acquire);
+        // Epochs start at 1: a helper that starts late still runs the first pass.
+        let mut seen = 0;
         loop {
             let since = Instant::now();
             let mut spins = 0u32;
             let epoch = loop {
-                let e = self.state.load(Ordering::Acquire);
+                let e = self.state.0.load(Ordering::Acquire);
                 if e != seen {
                     break e;
                 }
@@ -197,13 +191,17 @@ impl Team {
                     let _lock = self
                         .wake
                         .1
-                        .wait_while(lock, |_| self.state.load(Ordering::SeqCst) == seen)
+                        .wait_while(lock, |_| self.state.0.load(Ordering::SeqCst) == seen)
                         .unwrap_or_else(|e| e.into_inner());
                     self.sleepers.fetch_sub(1, Ordering::SeqCst);
                 }
             };
             seen = epoch;
-            while self.claim_and_run(epoch, me) {}
+            // SAFETY: the caller published the pass before the epoch, and
+            // waits for this helper's "done" of this epoch before it returns.
+            let pass = unsafe { &*self.pass.load(Ordering::Acquire) };
+            self.run_share(pass, me);
+            self.done[me].0.store(epoch, Ordering::Release);
         }
     }
 }
@@ -213,7 +211,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_chunk_runs_once_whatever_thread_runs_it() {
+    fn every_chunk_runs_once() {
         let team = Team::get(3);
         for count in [2, 3, 7, 100, 1000] {
             let runs: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
@@ -224,6 +222,24 @@ mod tests {
             }
             assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 50), "count {count}");
         }
+    }
+
+    #[test]
+    fn uneven_shares_run_each_chunk_once_on_its_thread() {
+        // A team no other test uses: a busy team runs the whole pass on the caller.
+        let team = Team::get(4);
+        let caller = std::thread::current().id();
+        let on_caller: Vec<AtomicUsize> = (0..10).map(|_| AtomicUsize::new(0)).collect();
+        let runs: Vec<AtomicUsize> = (0..10).map(|_| AtomicUsize::new(0)).collect();
+        team.run_split(&[0, 7, 8, 8, 10], &|c| {
+            runs[c].fetch_add(1, Ordering::Relaxed);
+            if std::thread::current().id() == caller {
+                on_caller[c].fetch_add(1, Ordering::Relaxed);
+            }
+        });
+        assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+        let mine: Vec<usize> = on_caller.iter().map(|r| r.load(Ordering::Relaxed)).collect();
+        assert_eq!(mine, [1, 1, 1, 1, 1, 1, 1, 0, 0, 0]);
     }
 
     #[test]

@@ -8,11 +8,11 @@ use std::time::{Duration, Instant};
 
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
-use crate::forces::{ContactTotals, DiscState, PairForce, PendingSum, add_cross_pairs, block_pass, wall_forces};
+use crate::forces::{ContactTotals, DiscState, NearWall, PairForce, PendingSum, block_pass, disc_forces, near_walls};
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, FirstKick, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
-use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList};
+use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::par::{Shared, chunk_count, for_each_chunk};
 use crate::walls::{MAX_WALLS, Wall};
 
@@ -131,6 +131,8 @@ pub struct World {
     pub walls: Vec<Wall>,
     /// Tangential spring of each disc against each wall.
     pub(crate) wall_xi: Vec<[f64; MAX_WALLS]>,
+    /// Discs within a skin of a wall at the last list build.
+    near_walls: Vec<NearWall>,
     settings: WorldSettings,
     coefficients: Vec<Coefficients>,
     /// The first kick's share of `coefficients`, as arrays.
@@ -177,6 +179,7 @@ impl World {
             disc_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
+            near_walls: Vec::new(),
             grains,
             discs,
             walls,
@@ -267,10 +270,6 @@ impl World {
         }
     }
 
-    fn any_wall(&self) -> bool {
-        self.walls.iter().any(|w| w.active)
-    }
-
     fn friction(&self) -> bool {
         self.settings.contact.friction > 0.0
     }
@@ -324,15 +323,12 @@ impl World {
         law: L,
     ) -> Result<(), NumericalFailure> {
         let t0 = Instant::now();
-        self.kick_drift::<DRAG>();
+        let mut moved = self.kick_drift::<DRAG>();
         if self.rod_path {
-            self.derive_discs();
+            moved = self.derive_discs();
         }
         let t1 = Instant::now();
-        let rebuilt = {
-            let (x, y) = self.disc_positions();
-            self.list.needs_rebuild(x, y)
-        };
+        let rebuilt = self.list.needs_rebuild_after(moved, self.state.len());
         if rebuilt {
             self.rebuild_list(FRICTION);
         }
@@ -360,14 +356,30 @@ impl World {
         } else {
             (&self.grains.x, &self.grains.y)
         };
-        self.list
-            .build(x, y, &self.discs.radius, &self.discs.grain, keep_history);
+        self.list.build(
+            x,
+            y,
+            &self.discs.radius,
+            &self.discs.grain,
+            keep_history,
+            self.settings.threads,
+        );
+        near_walls(
+            &self.walls,
+            x,
+            y,
+            &self.discs.radius,
+            self.list.skin,
+            &mut self.near_walls,
+        );
         self.pair_out.resize(self.list.pairs.len(), PairForce::default());
     }
 
     /// First kick and drift of every grain (MODEL.md §4); single-disc
-    /// grains also refresh the packed disc state the pair loop reads.
-    fn kick_drift<const DRAG: bool>(&mut self) {
+    /// grains also refresh the packed disc state the pair loop reads, and
+    /// the pass returns the largest squared displacement of a disc since
+    /// the list's build (rods: see [`Self::derive_discs`]).
+    fn kick_drift<const DRAG: bool>(&mut self) -> f64 {
         let dt = self.settings.dt;
         let pack = !self.rod_path;
         let g = &mut self.grains;
@@ -382,9 +394,11 @@ impl World {
         let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
         let radius = &self.discs.radius;
         let kick = &self.first_kick;
-        let mut unit = [(); 64];
-        let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
-        for_each_chunk(self.settings.threads, n, chunk, &mut unit, |r| {
+        let (ref_x, ref_y) = self.list.reference_positions();
+        let measure = pack && ref_x.len() == n;
+        let mut moved = [0.0; 64];
+        let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
+        for_each_chunk(self.settings.threads, n, chunk, &mut moved, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n.
             let (x, y, th, vx, vy, w) = unsafe {
                 (
@@ -426,7 +440,7 @@ impl World {
             if pack {
                 // SAFETY: as above (grain i is disc i here).
                 let state = unsafe { sstate.range(r.clone()) };
-                let (state, radius) = (&mut state[..len], &radius[r][..len]);
+                let (state, radius) = (&mut state[..len], &radius[r.clone()][..len]);
                 for k in 0..len {
                     state[k] = DiscState {
                         x: x[k],
@@ -438,7 +452,13 @@ impl World {
                     };
                 }
             }
+            if measure {
+                max_displacement_squared(x, y, &ref_x[r.clone()], &ref_y[r])
+            } else {
+                f64::INFINITY
+            }
         });
+        moved.iter().copied().fold(0.0, f64::max)
     }
 
     /// The packed disc state from the grains' current state (derived for rods).
@@ -461,7 +481,9 @@ impl World {
     }
 
     /// Disc states from grain states: x_k = X + b_k·u, v_k = V + ω × (b_k·u).
-    pub(crate) fn derive_discs(&mut self) {
+    /// Returns the largest squared displacement of a disc since the list's
+    /// build (infinite before the first build).
+    pub(crate) fn derive_discs(&mut self) -> f64 {
         let g = &self.grains;
         let d = &mut self.discs;
         let n = g.len();
@@ -471,9 +493,11 @@ impl World {
             Shared::new(&mut self.state),
         );
         let (offset, radius) = (&d.offset, &d.radius);
-        let mut unit = [(); 64];
-        let chunk = n.div_ceil(unit.len()).max(GRAIN_CHUNK);
-        for_each_chunk(self.settings.threads, n, chunk, &mut unit, |r| {
+        let (ref_x, ref_y) = self.list.reference_positions();
+        let measure = ref_x.len() == d.radius.len();
+        let mut moved = [0.0; 64];
+        let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
+        for_each_chunk(self.settings.threads, n, chunk, &mut moved, |r| {
             let discs = g.first_disc[r.start] as usize..g.first_disc[r.end] as usize;
             let base = discs.start;
             // SAFETY: grain chunks own disjoint, contiguous disc ranges.
@@ -502,7 +526,13 @@ impl World {
                     };
                 }
             }
+            if measure {
+                max_displacement_squared(x, y, &ref_x[discs.clone()], &ref_y[discs])
+            } else {
+                f64::INFINITY
+            }
         });
+        moved.iter().copied().fold(0.0, f64::max)
     }
 
     /// Evaluates all forces at the current state; with KICK also applies
@@ -556,8 +586,8 @@ impl World {
         totals
     }
 
-    /// Single-disc grains: pair sums (pending from the serial pass, or
-    /// gathered), walls, gravity and second kick in one pass.
+    /// Single-disc grains: pair sums (pending and cross pairs), walls,
+    /// gravity and second kick in one pass.
     fn gather_and_kick_single<
         L: ElasticLaw,
         const FRICTION: bool,
@@ -572,8 +602,7 @@ impl World {
         let dt = self.settings.dt;
         let params = self.settings.contact;
         let [gx, gy] = self.settings.gravity;
-        let has_walls = self.any_wall();
-        let walls = &self.walls[..];
+        let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
         let g = &mut self.grains;
         let n = g.len();
         let (sfx, sfy, stq) = (
@@ -588,7 +617,6 @@ impl World {
         );
         let swall = Shared::new(&mut self.wall_xi);
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
-        let state = &self.state;
         let coeffs = &self.coefficients;
         let list = &self.list;
         let out = &self.pair_out;
@@ -607,34 +635,46 @@ impl World {
                     spending.range(r.clone()),
                 )
             };
-            let mut t = GrainTotals::default();
-            for (k, i) in r.enumerate() {
-                let mut sum = pending[k].take();
-                add_cross_pairs(list, out, i, &mut sum);
-                if has_walls {
-                    let s = &state[i];
-                    let at = [s.x, s.y, s.vx, s.vy, s.omega, s.radius];
-                    wall_forces::<L, FRICTION, WORK>(
-                        &law,
-                        &params,
-                        dt,
-                        walls,
-                        at,
-                        &mut wall_xi[k],
-                        &mut sum,
-                        &mut t.check,
-                    );
-                }
-                fx[k] = sum.0 + mass[i] * gx;
-                fy[k] = sum.1 + mass[i] * gy;
-                tq[k] = sum.2;
+            let mut t = GrainTotals {
+                check: disc_forces::<L, FRICTION, WORK>(
+                    &law,
+                    &params,
+                    dt,
+                    list,
+                    out,
+                    walls,
+                    r.clone(),
+                    pending,
+                    wall_xi,
+                    (&mut *fx, &mut *fy, &mut *tq),
+                ),
+                ..GrainTotals::default()
+            };
+            let len = r.len();
+            let (mass, inertia, reach, coeffs) = (
+                &mass[r.clone()][..len],
+                &inertia[r.clone()][..len],
+                &reach[r.clone()][..len],
+                &coeffs[r][..len],
+            );
+            let (fx, fy, tq, vx, vy, w) = (
+                &mut fx[..len],
+                &mut fy[..len],
+                &tq[..len],
+                &mut vx[..len],
+                &mut vy[..len],
+                &mut w[..len],
+            );
+            for k in 0..len {
+                fx[k] += mass[k] * gx;
+                fy[k] += mass[k] * gy;
                 if KICK {
                     let v = (&mut vx[k], &mut vy[k], &mut w[k]);
                     finish_grain::<DRAG, WORK>(
-                        &coeffs[i],
+                        &coeffs[k],
                         (fx[k], fy[k], tq[k]),
                         v,
-                        (mass[i], inertia[i], reach[i]),
+                        (mass[k], inertia[k], reach[k]),
                         &mut t,
                     );
                 }
@@ -646,13 +686,12 @@ impl World {
             .fold(GrainTotals::default(), |a, b| a.merge(*b))
     }
 
-    /// Rods: per-disc pair sums (pending or gathered) and walls into the disc force arrays.
+    /// Rods: per-disc pair sums (pending and cross pairs) and walls into the disc force arrays.
     fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, law: L) {
         let threads = self.settings.threads;
         let dt = self.settings.dt;
         let params = self.settings.contact;
-        let has_walls = self.any_wall();
-        let walls = &self.walls[..];
+        let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
         let d = &mut self.discs;
         let n = d.radius.len();
         let (sfx, sfy, stq) = (
@@ -661,7 +700,6 @@ impl World {
             Shared::new(&mut d.torque),
         );
         let swall = Shared::new(&mut self.wall_xi);
-        let state = &self.state;
         let list = &self.list;
         let out = &self.pair_out;
         let spending = Shared::new(&mut self.pending);
@@ -676,29 +714,7 @@ impl World {
                     spending.range(r.clone()),
                 )
             };
-            let mut check = ContactTotals::default();
-            for (k, i) in r.enumerate() {
-                let mut sum = pending[k].take();
-                add_cross_pairs(list, out, i, &mut sum);
-                if has_walls {
-                    let s = &state[i];
-                    let at = [s.x, s.y, s.vx, s.vy, s.omega, s.radius];
-                    wall_forces::<L, FRICTION, WORK>(
-                        &law,
-                        &params,
-                        dt,
-                        walls,
-                        at,
-                        &mut wall_xi[k],
-                        &mut sum,
-                        &mut check,
-                    );
-                }
-                fx[k] = sum.0;
-                fy[k] = sum.1;
-                tq[k] = sum.2;
-            }
-            check
+            disc_forces::<L, FRICTION, WORK>(&law, &params, dt, list, out, walls, r, pending, wall_xi, (fx, fy, tq))
         });
     }
 
