@@ -4,8 +4,9 @@
 //! for any thread count (the chunking never depends on it).
 
 use std::ops::Range;
+use std::time::Duration;
 
-use crate::team::Team;
+use crate::team::{MAX_THREADS, Team};
 
 /// A mutable slice shared between the chunks of one pass, each chunk
 /// touching only its own disjoint range.
@@ -44,6 +45,105 @@ impl<T> Shared<T> {
 /// Number of chunks of size `chunk` covering `n` items.
 pub fn chunk_count(n: usize, chunk: usize) -> usize {
     n.div_ceil(chunk)
+}
+
+/// How the items of the per-grain (or per-disc) passes are shared between
+/// threads: thread k takes items `bounds[k]..bounds[k + 1]` in every pass,
+/// so that each grain stays in one core's cache. Every [`REBALANCE`]
+/// passes a boundary moves by one unit towards equal busy times (a core
+/// that a neighbouring tenant slows takes fewer grains). Which thread runs
+/// an item never changes the results.
+#[derive(Clone, Debug)]
+pub struct Shares {
+    bounds: Vec<usize>,
+    /// Granularity of a boundary (items): the chunk size of the passes.
+    unit: usize,
+    busy: Vec<Duration>,
+    passes: u32,
+}
+
+/// Passes between two moves of the share boundaries.
+pub const REBALANCE: u32 = 48;
+
+impl Shares {
+    /// Even shares of `n` items for `threads` threads, in whole units.
+    pub fn new(threads: usize, n: usize, unit: usize) -> Self {
+        let threads = threads.clamp(1, MAX_THREADS);
+        let units = n.div_ceil(unit);
+        let bounds = (0..=threads).map(|k| (k * units / threads * unit).min(n)).collect();
+        Shares {
+            bounds,
+            unit,
+            busy: vec![Duration::ZERO; threads],
+            passes: 0,
+        }
+    }
+
+    /// Item boundaries of the threads' shares.
+    pub fn bounds(&self) -> &[usize] {
+        &self.bounds
+    }
+
+    /// After a pass: adds its busy times, and every [`REBALANCE`] passes
+    /// moves each boundary one unit from the busier thread to the other
+    /// when their times per item differ by more than one unit's worth.
+    fn record(&mut self, busy: &[Duration]) {
+        for (b, d) in self.busy.iter_mut().zip(busy) {
+            *b += *d;
+        }
+        self.passes += 1;
+        if self.passes < REBALANCE {
+            return;
+        }
+        let n = self.bounds[self.bounds.len() - 1];
+        for k in 1..self.bounds.len() - 1 {
+            let (left, right) = (self.busy[k - 1].as_secs_f64(), self.busy[k].as_secs_f64());
+            let (lo, mid, hi) = (self.bounds[k - 1], self.bounds[k], self.bounds[k + 1]);
+            // The time one unit costs the busier side; move only beyond it.
+            let unit_time = |t: f64, items: usize| t * self.unit as f64 / items.max(1) as f64;
+            if left > right + unit_time(left, mid - lo) && mid - lo > self.unit {
+                self.bounds[k] = mid - self.unit;
+            } else if right > left + unit_time(right, hi - mid) && hi - mid > self.unit {
+                self.bounds[k] = (mid + self.unit).min(n);
+            }
+        }
+        self.busy.iter_mut().for_each(|b| *b = Duration::ZERO);
+        self.passes = 0;
+    }
+}
+
+/// [`for_each_chunk`] with the threads' shares of `shares` (in items, cut
+/// to whole chunks), whose boundaries then move with the measured times.
+pub fn for_each_share<R, F>(shares: &mut Shares, n: usize, chunk: usize, results: &mut [R], f: F)
+where
+    R: Send,
+    F: Fn(Range<usize>) -> R + Sync,
+{
+    let threads = shares.busy.len();
+    let count = chunk_count(n, chunk);
+    let team = Team::get(threads);
+    if threads == 1 || count <= 1 || shares.bounds[threads] != n || team.threads() != threads {
+        return for_each_chunk(threads, n, chunk, results, f);
+    }
+    let results = &mut results[..count];
+    let range = |c: usize| c * chunk..((c + 1) * chunk).min(n);
+    let mut split = [0; MAX_THREADS + 1];
+    for (s, b) in split.iter_mut().zip(&shares.bounds) {
+        *s = (b + chunk / 2) / chunk;
+    }
+    split[threads] = count;
+    let shared = Shared::new(results);
+    let mut busy = [Duration::ZERO; MAX_THREADS];
+    team.run_split(
+        &split[..=threads],
+        &|c| {
+            // SAFETY: each chunk index is run once, so each result slot has one writer.
+            let slot = unsafe { shared.range(c..c + 1) };
+            slot[0] = f(range(c));
+        },
+        &mut busy[..threads],
+    );
+    shares.record(&busy[..threads]);
 }
 
 /// Runs `f` on every chunk of `0..n`, storing chunk c's result in

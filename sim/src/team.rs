@@ -40,14 +40,22 @@ pub const MAX_THREADS: usize = 256;
 #[repr(align(128))]
 struct Line(AtomicU64);
 
+/// A helper's report, on its own cache line: the last epoch it finished
+/// and how long its share of that pass took (ns).
+#[repr(align(128))]
+struct Done {
+    epoch: AtomicU64,
+    busy: AtomicU64,
+}
+
 pub struct Team {
     threads: usize,
     /// The epoch of the current pass (helpers watch it); the pass is
     /// published before it.
     state: Line,
     pass: AtomicPtr<Pass<'static>>,
-    /// The last epoch each helper finished (index 0 unused).
-    done: Vec<Line>,
+    /// Each helper's report (index 0 unused).
+    done: Vec<Done>,
     panicked: Mutex<Option<Box<dyn std::any::Any + Send>>>,
     /// One caller at a time; others run their pass on their own.
     busy: Mutex<()>,
@@ -76,7 +84,12 @@ impl Team {
                 threads,
                 state: Line(AtomicU64::new(0)),
                 pass: AtomicPtr::new(std::ptr::null_mut()),
-                done: (0..threads).map(|_| Line(AtomicU64::new(0))).collect(),
+                done: (0..threads)
+                    .map(|_| Done {
+                        epoch: AtomicU64::new(0),
+                        busy: AtomicU64::new(0),
+                    })
+                    .collect(),
                 panicked: Mutex::new(None),
                 busy: Mutex::new(()),
                 sleepers: AtomicUsize::new(0),
@@ -118,15 +131,16 @@ impl Team {
     pub fn run(&self, count: usize, run: &(dyn Fn(usize) + Sync)) {
         let mut split = [0; MAX_THREADS + 1];
         even_split(count, self.threads, &mut split);
-        self.run_split(&split[..=self.threads], run);
+        self.run_split(&split[..=self.threads], run, &mut []);
     }
 
     /// Runs the chunks `split[0]..split[threads]` of `run`, thread k those of
     /// `split[k]..split[k + 1]` (the caller is thread 0), or all on the
     /// caller when the team is busy with another caller's pass. Returns when
     /// every chunk is done; a panic in a chunk is raised here once all
-    /// chunks have finished.
-    pub fn run_split(&self, split: &[usize], run: &(dyn Fn(usize) + Sync)) {
+    /// chunks have finished. When `busy` holds one entry per thread, each
+    /// thread's time on its share is added to it (none when run alone).
+    pub fn run_split(&self, split: &[usize], run: &(dyn Fn(usize) + Sync), busy: &mut [Duration]) {
         assert!(split.len() == self.threads + 1 && split.windows(2).all(|w| w[0] <= w[1]));
         let all = split[0]..split[self.threads];
         let guard = if self.threads > 1 && all.len() > 1 {
@@ -150,10 +164,18 @@ impl Team {
             let _lock = self.wake.0.lock().unwrap_or_else(|e| e.into_inner());
             self.wake.1.notify_all();
         }
+        let start = Instant::now();
         self.run_share(&pass, 0);
+        let own = start.elapsed();
         for done in &self.done[1..] {
-            while done.0.load(Ordering::Acquire) != epoch {
+            while done.epoch.load(Ordering::Acquire) != epoch {
                 std::hint::spin_loop();
+            }
+        }
+        if busy.len() == self.threads {
+            busy[0] += own;
+            for (b, done) in busy[1..].iter_mut().zip(&self.done[1..]) {
+                *b += Duration::from_nanos(done.busy.load(Ordering::Relaxed));
             }
         }
         if let Some(p) = self.panicked.lock().unwrap_or_else(|e| e.into_inner()).take() {
@@ -200,8 +222,11 @@ impl Team {
             // SAFETY: the caller published the pass before the epoch, and
             // waits for this helper's "done" of this epoch before it returns.
             let pass = unsafe { &*self.pass.load(Ordering::Acquire) };
+            let start = Instant::now();
             self.run_share(pass, me);
-            self.done[me].0.store(epoch, Ordering::Release);
+            let done = &self.done[me];
+            done.busy.store(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
+            done.epoch.store(epoch, Ordering::Release);
         }
     }
 }
@@ -231,12 +256,19 @@ mod tests {
         let caller = std::thread::current().id();
         let on_caller: Vec<AtomicUsize> = (0..10).map(|_| AtomicUsize::new(0)).collect();
         let runs: Vec<AtomicUsize> = (0..10).map(|_| AtomicUsize::new(0)).collect();
-        team.run_split(&[0, 7, 8, 8, 10], &|c| {
-            runs[c].fetch_add(1, Ordering::Relaxed);
-            if std::thread::current().id() == caller {
-                on_caller[c].fetch_add(1, Ordering::Relaxed);
-            }
-        });
+        let mut busy = [Duration::ZERO; 4];
+        team.run_split(
+            &[0, 7, 8, 8, 10],
+            &|c| {
+                runs[c].fetch_add(1, Ordering::Relaxed);
+                if std::thread::current().id() == caller {
+                    on_caller[c].fetch_add(1, Ordering::Relaxed);
+                }
+            },
+            &mut busy,
+        );
+        // The third thread had no chunk; the others report some time.
+        assert!(busy[0] > Duration::ZERO && busy[1] > Duration::ZERO && busy[3] > Duration::ZERO);
         assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
         let mine: Vec<usize> = on_caller.iter().map(|r| r.load(Ordering::Relaxed)).collect();
         assert_eq!(mine, [1, 1, 1, 1, 1, 1, 1, 0, 0, 0]);

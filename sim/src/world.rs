@@ -13,14 +13,14 @@ use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, FirstKick, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
-use crate::par::{Shared, chunk_count, for_each_chunk};
+use crate::par::{Shared, Shares, chunk_count, for_each_share};
 use crate::walls::{MAX_WALLS, Wall};
 
 /// Grains per chunk of a per-grain pass (fixed: results never depend on the
 /// thread count).
-const GRAIN_CHUNK: usize = 256;
+const GRAIN_CHUNK: usize = DISCS_PER_BLOCK;
 /// Discs per chunk of a per-disc pass.
-const DISC_CHUNK: usize = 256;
+const DISC_CHUNK: usize = DISCS_PER_BLOCK;
 
 /// Everything the step needs besides the state.
 #[derive(Clone, Copy, Debug)]
@@ -133,6 +133,10 @@ pub struct World {
     pub(crate) wall_xi: Vec<[f64; MAX_WALLS]>,
     /// Discs within a skin of a wall at the last list build.
     near_walls: Vec<NearWall>,
+    /// The threads' shares of the grains and of the discs (the same for
+    /// single-disc grains): every pass over them keeps to these.
+    grain_shares: Shares,
+    disc_shares: Shares,
     settings: WorldSettings,
     coefficients: Vec<Coefficients>,
     /// The first kick's share of `coefficients`, as arrays.
@@ -180,6 +184,8 @@ impl World {
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
             near_walls: Vec::new(),
+            grain_shares: Shares::new(settings.threads, grains.len(), GRAIN_CHUNK),
+            disc_shares: Shares::new(settings.threads, n_discs, DISC_CHUNK),
             grains,
             discs,
             walls,
@@ -398,7 +404,7 @@ impl World {
         let measure = pack && ref_x.len() == n;
         let mut moved = [0.0; 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
-        for_each_chunk(self.settings.threads, n, chunk, &mut moved, |r| {
+        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n.
             let (x, y, th, vx, vy, w) = unsafe {
                 (
@@ -497,7 +503,7 @@ impl World {
         let measure = ref_x.len() == d.radius.len();
         let mut moved = [0.0; 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
-        for_each_chunk(self.settings.threads, n, chunk, &mut moved, |r| {
+        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r| {
             let discs = g.first_disc[r.start] as usize..g.first_disc[r.end] as usize;
             let base = discs.start;
             // SAFETY: grain chunks own disjoint, contiguous disc ranges.
@@ -554,24 +560,23 @@ impl World {
             Shared::new(&mut self.pending),
         );
         let list = &self.list;
-        for_each_chunk(
-            self.settings.threads,
-            n_discs,
-            DISCS_PER_BLOCK,
-            &mut self.pair_checks,
-            |discs| {
-                let pairs = list.pairs_of(discs.clone());
-                // SAFETY: blocks are disjoint disc ranges and own disjoint pair ranges.
-                let (xi, out, pending) = unsafe {
-                    (
-                        sxi.range(pairs.clone()),
-                        sout.range(pairs.clone()),
-                        spending.range(discs.clone()),
-                    )
-                };
-                block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, &list.pairs[pairs], xi, discs, pending, out)
-            },
-        );
+        let shares = if self.rod_path {
+            &mut self.disc_shares
+        } else {
+            &mut self.grain_shares
+        };
+        for_each_share(shares, n_discs, DISCS_PER_BLOCK, &mut self.pair_checks, |discs| {
+            let pairs = list.pairs_of(discs.clone());
+            // SAFETY: blocks are disjoint disc ranges and own disjoint pair ranges.
+            let (xi, out, pending) = unsafe {
+                (
+                    sxi.range(pairs.clone()),
+                    sout.range(pairs.clone()),
+                    spending.range(discs.clone()),
+                )
+            };
+            block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, &list.pairs[pairs], xi, discs, pending, out)
+        });
         let pair_check = self
             .pair_checks
             .iter()
@@ -598,7 +603,6 @@ impl World {
         &mut self,
         law: L,
     ) -> GrainTotals {
-        let threads = self.settings.threads;
         let dt = self.settings.dt;
         let params = self.settings.contact;
         let [gx, gy] = self.settings.gravity;
@@ -621,7 +625,7 @@ impl World {
         let list = &self.list;
         let out = &self.pair_out;
         let spending = Shared::new(&mut self.pending);
-        for_each_chunk(threads, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
+        for_each_share(&mut self.grain_shares, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
             let (fx, fy, tq, vx, vy, w, wall_xi, pending) = unsafe {
                 (
@@ -688,7 +692,6 @@ impl World {
 
     /// Rods: per-disc pair sums (pending and cross pairs) and walls into the disc force arrays.
     fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, law: L) {
-        let threads = self.settings.threads;
         let dt = self.settings.dt;
         let params = self.settings.contact;
         let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
@@ -703,7 +706,7 @@ impl World {
         let list = &self.list;
         let out = &self.pair_out;
         let spending = Shared::new(&mut self.pending);
-        for_each_chunk(threads, n, DISC_CHUNK, &mut self.disc_checks, |r| {
+        for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
             let (fx, fy, tq, wall_xi, pending) = unsafe {
                 (
@@ -720,7 +723,6 @@ impl World {
 
     /// Rod path: F = Σ F_k + M·g, T = Σ (τ_k + b_k·u × F_k), then the second kick.
     fn reduce_and_kick<const DRAG: bool, const KICK: bool, const WORK: bool>(&mut self) -> GrainTotals {
-        let threads = self.settings.threads;
         let [gx, gy] = self.settings.gravity;
         let d = &self.discs;
         let g = &mut self.grains;
@@ -737,7 +739,7 @@ impl World {
         );
         let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
         let coeffs = &self.coefficients;
-        for_each_chunk(threads, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
+        for_each_share(&mut self.grain_shares, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n grains.
             let (fx, fy, tq, vx, vy, w) = unsafe {
                 (
