@@ -189,20 +189,23 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     }
 }
 
-/// Computes pairs `pairs` (springs `xi`, updated in place) batch by batch
-/// and hands each batch's forces to `each(pairs of the batch, forces)`;
+/// Computes pairs `pairs` (springs `xi` before the step, the new ones into
+/// `xi_next`) batch by batch and hands each batch's forces to
+/// `each(pairs of the batch, forces)`;
 /// returns the checks and dissipation. The dissipation is summed lane by
 /// lane over the batches (independent sums the vector unit adds at once),
 /// then over the lanes in order: a fixed order, so the same bits whatever
 /// the thread count.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn for_each_batch<L, const FRICTION: bool, const WORK: bool, F>(
     law: &L,
     params: &ContactParams,
     dt: f64,
     state: &[DiscState],
     pairs: &[[u32; 2]],
-    xi: &mut [f64],
+    xi: &[f64],
+    xi_next: &mut [f64],
     mut each: F,
 ) -> ContactTotals
 where
@@ -212,12 +215,13 @@ where
     let mut lanes = Lanes::default();
     let mut forces = LaneForces::default();
     let mut exceeded = [false; BATCH];
-    for (p, x) in pairs.chunks(BATCH).zip(xi.chunks_mut(BATCH)) {
+    assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
+    for ((p, x), next) in pairs.chunks(BATCH).zip(xi.chunks(BATCH)).zip(xi_next.chunks_mut(BATCH)) {
         lanes.gather(state, p, x);
         compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces, p.len());
         each(p, &forces);
         if FRICTION {
-            x.copy_from_slice(&lanes.xi[..x.len()]);
+            next.copy_from_slice(&lanes.xi[..next.len()]);
         }
         // Padding lanes (beyond p.len()) touch nothing: no check, no work.
         for (e, &f) in exceeded.iter_mut().zip(&forces.exceeded) {

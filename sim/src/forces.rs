@@ -1,7 +1,7 @@
 //! The force loop: pair forces over the neighbour list block by block of
-//! discs (in parallel, each block summing into its own discs), then a pass
-//! per disc that adds the pairs from earlier blocks in a fixed order, plus
-//! the walls. Forces are in the contact frame of
+//! discs, each thread summing into its own share of the discs in list
+//! order (the pairs that reach into a share from an earlier one computed
+//! again by its thread), then a pass per disc that adds the walls. Forces are in the contact frame of
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
@@ -10,16 +10,6 @@ use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::ElasticLaw;
 use crate::neighbour::NeighbourList;
 use crate::walls::{MAX_WALLS, Wall};
-
-/// Force of one listed pair: force on i (the opposite acts on j) and the
-/// torques about each disc's centre.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PairForce {
-    pub fx: f64,
-    pub fy: f64,
-    pub torque_i: f64,
-    pub torque_j: f64,
-}
 
 /// The state of one disc as the pair loop reads it, packed so that a
 /// neighbour's data is one cache line: position, velocity (v½ during a
@@ -54,9 +44,8 @@ impl ContactTotals {
     }
 }
 
-/// Pair forces on a disc from pairs of its own block, summed in list order
-/// while its block's pass runs (scratch of the force pass: all zero
-/// between steps, as the gather takes them).
+/// Pair forces on a disc summed in list order while the force pass runs
+/// (scratch of that pass: all zero between steps, as the gather takes them).
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
 pub struct PendingSum {
@@ -74,15 +63,15 @@ impl PendingSum {
     }
 }
 
-/// The pair pass of one block of discs `discs` (see [`crate::neighbour::DISCS_PER_BLOCK`]):
-/// `pairs` are the block's pairs (first disc in the block) with their
-/// springs `xi`, `pending` the block's discs' sums and `cross` the block's
-/// slots of the per-pair output. Each pair's force goes to its first disc's
-/// pending sum and, when its second disc is in the block too, to that
-/// one's; otherwise it is stored in `cross` for the second disc's gather
-/// ([`add_cross_pairs`]). The block owns every slot it writes, so blocks run
-/// in parallel, and every disc's terms are summed in an order fixed by the
-/// list alone: the same bits for any thread count.
+/// The pair pass of one block of discs (see [`crate::neighbour::DISCS_PER_BLOCK`])
+/// within a thread's share of the discs: `pairs` are the block's pairs (first
+/// disc in the block) with their springs `xi`, the new springs going to
+/// `xi_next`; `pending` holds the sums of discs `base..share_end`, from the
+/// block's first disc to the end of the share. Each pair's force is added to
+/// both its discs' sums in list order, except the second disc's share when
+/// that disc is in a later share: its own thread computes the pair again
+/// ([`boundary_pass`]). So every disc sums its pairs in list order, as one
+/// thread would: the same bits for any thread count and any shares.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
@@ -90,50 +79,87 @@ pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     params: &ContactParams,
     dt: f64,
     state: &[DiscState],
-    pairs: &[[u32; 2]],
-    xi: &mut [f64],
-    discs: std::ops::Range<usize>,
+    (pairs, xi, xi_next): (&[[u32; 2]], &[f64], &mut [f64]),
+    base: usize,
     pending: &mut [PendingSum],
-    cross: &mut [PairForce],
 ) -> ContactTotals {
-    assert!(xi.len() == pairs.len() && cross.len() == pairs.len() && pending.len() == discs.len());
-    let (base, end) = (discs.start, discs.end as u32);
-    let mut slot = 0;
-    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, |p, forces| {
+    let share_end = (base + pending.len()) as u32;
+    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, |p, forces| {
         for (k, pair) in p.iter().enumerate() {
             let (fx, fy) = (forces.fx[k], forces.fy[k]);
             let a = &mut pending[pair[0] as usize - base];
             a.fx += fx;
             a.fy += fy;
             a.torque += forces.torque_i[k];
-            if pair[1] < end {
+            if pair[1] < share_end {
                 let q = &mut pending[pair[1] as usize - base];
                 q.fx -= fx;
                 q.fy -= fy;
                 q.torque += forces.torque_j[k];
-            } else {
-                cross[slot + k] = PairForce {
-                    fx,
-                    fy,
-                    torque_i: forces.torque_i[k],
-                    torque_j: forces.torque_j[k],
-                };
             }
         }
-        slot += p.len();
     })
 }
 
-/// Adds to `sum` the forces of the cross pairs (i, disc) of disc `disc`
-/// (first disc in an earlier block), in pair order, from the pass's output.
-#[inline(always)]
-pub fn add_cross_pairs(list: &NeighbourList, out: &[PairForce], disc: usize, sum: &mut (f64, f64, f64)) {
-    for &p in list.cross_pairs(disc) {
-        let pf = &out[p as usize];
-        sum.0 -= pf.fx;
-        sum.1 -= pf.fy;
-        sum.2 += pf.torque_j;
+/// Scratch of one thread's [`boundary_pass`], kept between steps.
+#[derive(Clone, Debug, Default)]
+pub struct BoundaryScratch {
+    pairs: Vec<[u32; 2]>,
+    xi: Vec<f64>,
+    xi_next: Vec<f64>,
+}
+
+impl BoundaryScratch {
+    /// Room for `pairs` pairs, so that a pass does not allocate.
+    pub fn reserve(&mut self, pairs: usize) {
+        for v in [&mut self.xi, &mut self.xi_next] {
+            v.reserve(pairs.saturating_sub(v.len()));
+        }
+        self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
     }
+}
+
+/// Before the first block of a thread's share `share` (not the first
+/// share): the pairs (i, d) with i before the share and d in it, which
+/// come first in each such disc's list order, computed again from the
+/// springs before the step (the thread owning i computes them too and
+/// keeps their new springs and their checks), their forces added to the
+/// share's sums `pending`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    state: &[DiscState],
+    list: &NeighbourList,
+    share: std::ops::Range<usize>,
+    scratch: &mut BoundaryScratch,
+    pending: &mut [PendingSum],
+) {
+    let BoundaryScratch { pairs, xi, xi_next } = scratch;
+    pairs.clear();
+    xi.clear();
+    for d in share.clone() {
+        for &p in list.cross_pairs(d) {
+            let pair = list.pairs[p as usize];
+            if (pair[0] as usize) < share.start {
+                pairs.push(pair);
+                xi.push(list.xi[p as usize]);
+            }
+        }
+    }
+    xi_next.clear();
+    xi_next.resize(xi.len(), 0.0);
+    let base = share.start;
+    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, |p, forces| {
+        for (k, pair) in p.iter().enumerate() {
+            let q = &mut pending[pair[1] as usize - base];
+            q.fx -= forces.fx[k];
+            q.fy -= forces.fy[k];
+            q.torque += forces.torque_j[k];
+        }
+    });
 }
 
 /// A disc within reach of a wall at the last list build (a gap below the
@@ -215,7 +241,7 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 }
 
 /// The pair and wall forces on the discs `discs` (a chunk): pending sums
-/// plus cross pairs into (fx, fy, torque), then the walls of the discs near
+/// into (fx, fy, torque), then the walls of the discs near
 /// them, in (disc, wall) order, so that each disc sums pairs then walls as
 /// one loop over it would. Slices are the chunk's own.
 #[inline(always)]
@@ -224,8 +250,6 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
-    list: &NeighbourList,
-    out: &[PairForce],
     (walls, near, state): (&[Wall], &[NearWall], &[DiscState]),
     discs: std::ops::Range<usize>,
     pending: &mut [PendingSum],
@@ -235,10 +259,8 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     let base = discs.start;
     let len = discs.len();
     let (fx, fy, tq, pending) = (&mut fx[..len], &mut fy[..len], &mut tq[..len], &mut pending[..len]);
-    for (k, d) in discs.clone().enumerate() {
-        let mut sum = pending[k].take();
-        add_cross_pairs(list, out, d, &mut sum);
-        (fx[k], fy[k], tq[k]) = sum;
+    for k in 0..len {
+        (fx[k], fy[k], tq[k]) = pending[k].take();
     }
     let mut totals = ContactTotals::default();
     for e in near_walls_of(near, &discs) {

@@ -28,6 +28,9 @@ pub struct NeighbourList {
     pub pairs: Vec<[u32; 2]>,
     /// Tangential spring ξ of each pair (length).
     pub xi: Vec<f64>,
+    /// The springs a force pass writes (read from `xi`, so that two
+    /// threads may both compute one pair): see [`Self::advance_springs`].
+    pub(crate) xi_next: Vec<f64>,
     /// Pairs of disc i are `start[i]..start[i + 1]`.
     start: Vec<u32>,
     /// Cross pairs (i, d), i in an earlier block than d, are
@@ -226,15 +229,18 @@ impl NeighbourList {
             offset += buffer.pairs.len() as u32;
         }
 
+        self.xi_next.clear();
+        self.xi_next.resize(self.xi.len(), 0.0);
         self.ref_x.clear();
         self.ref_x.extend_from_slice(x);
         self.ref_y.clear();
         self.ref_y.extend_from_slice(y);
     }
 
-    /// The pairs and their springs, for a pass that updates the springs.
-    pub fn pairs_and_springs(&mut self) -> (&[[u32; 2]], &mut [f64]) {
-        (&self.pairs, &mut self.xi)
+    /// After a force pass that wrote every pair's new spring into
+    /// `xi_next`: those become the springs.
+    pub fn advance_springs(&mut self) {
+        std::mem::swap(&mut self.xi, &mut self.xi_next);
     }
 
     /// Pairs (d, j) of disc d: a contiguous range of the list.
@@ -247,6 +253,11 @@ impl NeighbourList {
     #[inline(always)]
     pub fn pairs_of(&self, discs: std::ops::Range<usize>) -> std::ops::Range<usize> {
         self.start[discs.start] as usize..self.start[discs.end] as usize
+    }
+
+    /// Number of cross pairs (pairs whose discs are in different blocks).
+    pub fn cross_count(&self) -> usize {
+        self.cross.len()
     }
 
     /// Cross pairs (i, d) of disc d (i in an earlier block), in pair order.

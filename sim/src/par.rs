@@ -84,6 +84,25 @@ impl Shares {
         &self.bounds
     }
 
+    /// The shares of a pass over `n` items in chunks of `chunk`, as chunk
+    /// boundaries: thread k takes chunks `split[k]..split[k + 1]`. Returns
+    /// the number of threads (1 when the pass is run on one: one thread
+    /// asked, one chunk, or shares made for another item count).
+    pub fn chunk_split(&self, n: usize, chunk: usize, split: &mut [usize]) -> usize {
+        let threads = self.busy.len();
+        let count = chunk_count(n, chunk);
+        if threads == 1 || count <= 1 || self.bounds[threads] != n {
+            split[0] = 0;
+            split[1] = count;
+            return 1;
+        }
+        for (s, b) in split.iter_mut().zip(&self.bounds) {
+            *s = (b + chunk / 2) / chunk;
+        }
+        split[threads] = count;
+        threads
+    }
+
     /// After a pass: adds its busy times, and every [`REBALANCE`] passes
     /// moves each boundary one unit from the busier thread to the other
     /// when their times per item differ by more than one unit's worth.
@@ -119,19 +138,15 @@ where
     R: Send,
     F: Fn(Range<usize>) -> R + Sync,
 {
-    let threads = shares.busy.len();
-    let count = chunk_count(n, chunk);
+    let mut split = [0; MAX_THREADS + 1];
+    let threads = shares.chunk_split(n, chunk, &mut split);
     let team = Team::get(threads);
-    if threads == 1 || count <= 1 || shares.bounds[threads] != n || team.threads() != threads {
-        return for_each_chunk(threads, n, chunk, results, f);
+    if threads == 1 || team.threads() != threads {
+        return for_each_chunk(1, n, chunk, results, f);
     }
+    let count = chunk_count(n, chunk);
     let results = &mut results[..count];
     let range = |c: usize| c * chunk..((c + 1) * chunk).min(n);
-    let mut split = [0; MAX_THREADS + 1];
-    for (s, b) in split.iter_mut().zip(&shares.bounds) {
-        *s = (b + chunk / 2) / chunk;
-    }
-    split[threads] = count;
     let shared = Shared::new(results);
     let mut busy = [Duration::ZERO; MAX_THREADS];
     team.run_split(

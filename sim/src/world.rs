@@ -8,12 +8,15 @@ use std::time::{Duration, Instant};
 
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
-use crate::forces::{ContactTotals, DiscState, NearWall, PairForce, PendingSum, block_pass, disc_forces, near_walls};
+use crate::forces::{
+    BoundaryScratch, ContactTotals, DiscState, NearWall, PendingSum, block_pass, boundary_pass, disc_forces, near_walls,
+};
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, FirstKick, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::par::{Shared, Shares, chunk_count, for_each_share};
+use crate::team::MAX_THREADS;
 use crate::walls::{MAX_WALLS, Wall};
 
 /// Grains per chunk of a per-grain pass (fixed: results never depend on the
@@ -142,7 +145,8 @@ pub struct World {
     /// The first kick's share of `coefficients`, as arrays.
     first_kick: FirstKick,
     pub(crate) list: NeighbourList,
-    pair_out: Vec<PairForce>,
+    /// Each thread's scratch for the pairs reaching into its share.
+    boundary: Vec<BoundaryScratch>,
     /// Packed disc state the pair loop reads (v½ during a step).
     state: Vec<DiscState>,
     /// Scratch of the serial pass (see [`pair_pass`]).
@@ -176,7 +180,7 @@ impl World {
             coefficients: Vec::new(),
             first_kick: FirstKick::default(),
             list: NeighbourList::new(settings.skin),
-            pair_out: Vec::new(),
+            boundary: vec![BoundaryScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
             state: vec![DiscState::default(); n_discs],
             pending: vec![PendingSum::default(); n_discs],
             pair_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISCS_PER_BLOCK)],
@@ -378,7 +382,10 @@ impl World {
             self.list.skin,
             &mut self.near_walls,
         );
-        self.pair_out.resize(self.list.pairs.len(), PairForce::default());
+        let cross = self.list.cross_count();
+        for b in &mut self.boundary {
+            b.reserve(cross);
+        }
     }
 
     /// First kick and drift of every grain (MODEL.md §4); single-disc
@@ -554,29 +561,46 @@ impl World {
         let params = self.settings.contact;
         let n_discs = self.state.len();
         let state = &self.state[..];
-        let (sxi, sout, spending) = (
-            Shared::new(&mut self.list.xi),
-            Shared::new(&mut self.pair_out),
-            Shared::new(&mut self.pending),
-        );
-        let list = &self.list;
         let shares = if self.rod_path {
             &mut self.disc_shares
         } else {
             &mut self.grain_shares
         };
+        // The pass's shares (the same as `for_each_share` takes below), as disc boundaries.
+        let mut split = [0; MAX_THREADS + 1];
+        let threads = shares.chunk_split(n_discs, DISCS_PER_BLOCK, &mut split);
+        let share_of = |c: usize| {
+            let k = (0..threads).rfind(|&k| split[k] <= c).unwrap_or(0);
+            (
+                k,
+                split[k] * DISCS_PER_BLOCK..(split[k + 1] * DISCS_PER_BLOCK).min(n_discs),
+            )
+        };
+        let (sxi_next, spending, sscratch) = (
+            Shared::new(&mut self.list.xi_next),
+            Shared::new(&mut self.pending),
+            Shared::new(&mut self.boundary),
+        );
+        let list = &self.list;
         for_each_share(shares, n_discs, DISCS_PER_BLOCK, &mut self.pair_checks, |discs| {
+            let (k, share) = share_of(discs.start / DISCS_PER_BLOCK);
             let pairs = list.pairs_of(discs.clone());
-            // SAFETY: blocks are disjoint disc ranges and own disjoint pair ranges.
-            let (xi, out, pending) = unsafe {
-                (
-                    sxi.range(pairs.clone()),
-                    sout.range(pairs.clone()),
-                    spending.range(discs.clone()),
-                )
-            };
-            block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, &list.pairs[pairs], xi, discs, pending, out)
+            // SAFETY: the blocks of a share run in order on one thread, each
+            // taking the sums from its first disc to the share's end (so two
+            // live ranges never overlap); shares, the blocks' pair ranges and
+            // the threads' scratch are disjoint.
+            let pending = unsafe { spending.range(discs.start..share.end) };
+            if k > 0 && discs.start == share.start {
+                let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
+                boundary_pass::<L, FRICTION, WORK>(&law, &params, dt, state, list, share, scratch, pending);
+            }
+            let xi_next = unsafe { sxi_next.range(pairs.clone()) };
+            let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
+            block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, pairs, discs.start, pending)
         });
+        if FRICTION {
+            self.list.advance_springs();
+        }
         let pair_check = self
             .pair_checks
             .iter()
@@ -622,8 +646,6 @@ impl World {
         let swall = Shared::new(&mut self.wall_xi);
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
         let coeffs = &self.coefficients;
-        let list = &self.list;
-        let out = &self.pair_out;
         let spending = Shared::new(&mut self.pending);
         for_each_share(&mut self.grain_shares, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
@@ -644,8 +666,6 @@ impl World {
                     &law,
                     &params,
                     dt,
-                    list,
-                    out,
                     walls,
                     r.clone(),
                     pending,
@@ -703,8 +723,6 @@ impl World {
             Shared::new(&mut d.torque),
         );
         let swall = Shared::new(&mut self.wall_xi);
-        let list = &self.list;
-        let out = &self.pair_out;
         let spending = Shared::new(&mut self.pending);
         for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
@@ -717,7 +735,7 @@ impl World {
                     spending.range(r.clone()),
                 )
             };
-            disc_forces::<L, FRICTION, WORK>(&law, &params, dt, list, out, walls, r, pending, wall_xi, (fx, fy, tq))
+            disc_forces::<L, FRICTION, WORK>(&law, &params, dt, walls, r, pending, wall_xi, (fx, fy, tq))
         });
     }
 

@@ -63,6 +63,28 @@ fn determinism_for_a_seed_and_across_thread_counts() {
     assert_ne!(xa, xd);
 }
 
+/// A column of five force blocks (640 discs, 128 a block) on one, two and
+/// three threads: every share boundary has pairs reaching across it (each
+/// computed by both threads), and the results are the same bit for bit.
+#[test]
+fn shares_of_several_blocks_give_the_one_thread_result() {
+    let scene = |threads: usize| {
+        small(&[
+            "column.grains=640",
+            "column.half_width=8.0",
+            "preparation.duration=2.0",
+            "collapse.duration=3.0",
+            &format!("run.threads={threads}"),
+        ])
+    };
+    let (a, xa) = run_in_pool(scene(1), 1);
+    for threads in [2, 3] {
+        let (b, xb) = run_in_pool(scene(threads), threads);
+        assert_eq!(xa, xb, "one thread and {threads} differ");
+        assert_eq!(a.steps, b.steps);
+    }
+}
+
 /// A time step 40 times too large is caught as a numerical failure, with
 /// the step, time, grains and cause in the message; nothing non-finite is
 /// returned as a result.
