@@ -149,7 +149,7 @@ pub struct World {
     boundary: Vec<BoundaryScratch>,
     /// Packed disc state the pair loop reads (v½ during a step).
     state: Vec<DiscState>,
-    /// Scratch of the serial pass (see [`pair_pass`]).
+    /// Per-disc sums of the force pass (see [`block_pass`]).
     pending: Vec<PendingSum>,
     pair_checks: Vec<ContactTotals>,
     disc_checks: Vec<ContactTotals>,
