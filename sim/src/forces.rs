@@ -112,10 +112,12 @@ pub struct BoundaryScratch {
 impl BoundaryScratch {
     /// Room for `pairs` pairs, so that a pass does not allocate.
     pub fn reserve(&mut self, pairs: usize) {
+        self.pairs.clear();
+        self.pairs.reserve(pairs);
         for v in [&mut self.xi, &mut self.xi_next] {
-            v.reserve(pairs.saturating_sub(v.len()));
+            v.clear();
+            v.reserve(pairs);
         }
-        self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
     }
 }
 
@@ -170,14 +172,17 @@ pub struct NearWall {
     pub wall: u32,
 }
 
-/// The discs near each wall, sorted by (disc, wall): a disc farther than
-/// the skin from a wall cannot touch it before the list is rebuilt (no disc
-/// moves half a skin between builds), and its spring against it is zero.
+/// The discs near each active wall, sorted by (disc, wall): a disc farther
+/// than the skin from a wall cannot touch it before the list is rebuilt (no
+/// disc moves half a skin between builds), and its spring against it is
+/// zero. A wall removed between builds keeps its entries until the next
+/// build ([`wall_force`] skips them); walls are only ever activated at a
+/// build (a state restored from a frame).
 pub fn near_walls(walls: &[Wall], x: &[f64], y: &[f64], radius: &[f64], skin: f64, out: &mut Vec<NearWall>) {
     out.clear();
     for d in 0..radius.len() {
         for (k, w) in walls.iter().enumerate() {
-            if w.overlap(x[d], y[d], radius[d]) > -skin {
+            if w.active && w.overlap(x[d], y[d], radius[d]) > -skin {
                 out.push(NearWall {
                     disc: d as u32,
                     wall: k as u32,

@@ -9,12 +9,13 @@
 //! [`DISCS_PER_BLOCK`] by index; a block's pairs (those whose first disc is
 //! in it) are a contiguous range of the list, and every disc has the list
 //! of its cross pairs: pairs (i, d) with i in an earlier block, in pair
-//! order. The force pass sums a block's pairs into its own discs and leaves
-//! the cross pairs to a gather, so the order of summation is fixed by the
-//! list, whatever the thread count.
+//! order. The force pass runs block by block, each thread over its own
+//! share of whole blocks, and finds through the cross lists the pairs that
+//! reach into a share from an earlier one.
 
-/// Discs per block of the force pass. Grains are numbered row by row up
-/// the column, so most of a block's pairs stay inside it.
+/// Discs per block of the force pass (and the unit of the threads' shares
+/// of it). Grains are numbered row by row up the column, so few pairs
+/// cross from one block into another.
 pub const DISCS_PER_BLOCK: usize = 128;
 
 use crate::par::{Shared, for_each_chunk};

@@ -79,11 +79,6 @@ impl Shares {
         }
     }
 
-    /// Item boundaries of the threads' shares.
-    pub fn bounds(&self) -> &[usize] {
-        &self.bounds
-    }
-
     /// The shares of a pass over `n` items in chunks of `chunk`, as chunk
     /// boundaries: thread k takes chunks `split[k]..split[k + 1]`. Returns
     /// the number of threads (1 when the pass is run on one: one thread
@@ -131,22 +126,39 @@ impl Shares {
     }
 }
 
+/// The share a chunk belongs to: its thread's index and the items of the share.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Share {
+    pub index: usize,
+    pub items: Range<usize>,
+}
+
 /// [`for_each_chunk`] with the threads' shares of `shares` (in items, cut
 /// to whole chunks), whose boundaries then move with the measured times.
+/// `f` gets each chunk's items and its [`Share`]; all chunks of a share run
+/// in order on one thread (a pass run on one thread has one share).
 pub fn for_each_share<R, F>(shares: &mut Shares, n: usize, chunk: usize, results: &mut [R], f: F)
 where
     R: Send,
-    F: Fn(Range<usize>) -> R + Sync,
+    F: Fn(Range<usize>, &Share) -> R + Sync,
 {
     let mut split = [0; MAX_THREADS + 1];
     let threads = shares.chunk_split(n, chunk, &mut split);
     let team = Team::get(threads);
     if threads == 1 || team.threads() != threads {
-        return for_each_chunk(1, n, chunk, results, f);
+        let whole = Share { index: 0, items: 0..n };
+        return for_each_chunk(1, n, chunk, results, |r| f(r, &whole));
     }
     let count = chunk_count(n, chunk);
     let results = &mut results[..count];
     let range = |c: usize| c * chunk..((c + 1) * chunk).min(n);
+    let share_of = |c: usize| {
+        let index = (0..threads).rfind(|&k| split[k] <= c).unwrap_or(0);
+        Share {
+            index,
+            items: split[index] * chunk..(split[index + 1] * chunk).min(n),
+        }
+    };
     let shared = Shared::new(results);
     let mut busy = [Duration::ZERO; MAX_THREADS];
     team.run_split(
@@ -154,7 +166,7 @@ where
         &|c| {
             // SAFETY: each chunk index is run once, so each result slot has one writer.
             let slot = unsafe { shared.range(c..c + 1) };
-            slot[0] = f(range(c));
+            slot[0] = f(range(c), &share_of(c));
         },
         &mut busy[..threads],
     );
@@ -183,5 +195,38 @@ where
             let slot = unsafe { shared.range(c..c + 1) };
             slot[0] = f(range(c));
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A thread twice as slow per item loses one unit after [`REBALANCE`]
+    /// passes, and equal times move nothing.
+    #[test]
+    fn a_boundary_moves_one_unit_towards_the_slower_thread() {
+        let mut shares = Shares::new(2, 1000, 100);
+        assert_eq!(shares.bounds, [0, 500, 1000]);
+        let even = [Duration::from_micros(10), Duration::from_micros(10)];
+        for _ in 0..REBALANCE {
+            shares.record(&even);
+        }
+        assert_eq!(shares.bounds, [0, 500, 1000]);
+        let slow_second = [Duration::from_micros(10), Duration::from_micros(20)];
+        for _ in 0..REBALANCE - 1 {
+            shares.record(&slow_second);
+        }
+        assert_eq!(shares.bounds, [0, 500, 1000], "moved before {REBALANCE} passes");
+        shares.record(&slow_second);
+        assert_eq!(shares.bounds, [0, 600, 1000]);
+        let slow_first = [Duration::from_micros(20), Duration::from_micros(10)];
+        for _ in 0..REBALANCE {
+            shares.record(&slow_first);
+        }
+        assert_eq!(shares.bounds, [0, 500, 1000]);
+        let mut split = [0; 3];
+        assert_eq!(shares.chunk_split(1000, 100, &mut split), 2);
+        assert_eq!(split, [0, 5, 10]);
     }
 }

@@ -65,7 +65,7 @@ pub struct Team {
 
 /// Shares of `count` chunks for `threads` threads as even as whole chunks allow:
 /// thread k gets `split[k]..split[k + 1]`.
-pub fn even_split(count: usize, threads: usize, split: &mut [usize]) {
+fn even_split(count: usize, threads: usize, split: &mut [usize]) {
     for (k, s) in split[..=threads].iter_mut().enumerate() {
         *s = k * count / threads;
     }
@@ -80,46 +80,38 @@ impl Team {
         static TEAMS: [OnceLock<&'static Team>; MAX_THREADS] = [const { OnceLock::new() }; MAX_THREADS];
         let threads = threads.clamp(1, MAX_THREADS);
         TEAMS[threads - 1].get_or_init(|| {
-            let team: &'static Team = Box::leak(Box::new(Team {
-                threads,
-                state: Line(AtomicU64::new(0)),
-                pass: AtomicPtr::new(std::ptr::null_mut()),
-                done: (0..threads)
-                    .map(|_| Done {
-                        epoch: AtomicU64::new(0),
-                        busy: AtomicU64::new(0),
-                    })
-                    .collect(),
-                panicked: Mutex::new(None),
-                busy: Mutex::new(()),
-                sleepers: AtomicUsize::new(0),
-                wake: (Mutex::new(()), Condvar::new()),
-            }));
-            let mut started = 1;
+            let team: &'static Team = Box::leak(Box::new(Team::new(threads)));
             for k in 1..threads {
                 let spawned = std::thread::Builder::new()
                     .name(format!("team-{threads}-{k}"))
                     .spawn(move || team.help(k));
                 if spawned.is_err() {
-                    break;
+                    // Fewer helpers than asked: a team that cannot run its
+                    // shares runs none (the helpers started sleep on it).
+                    return Box::leak(Box::new(Team::new(1)));
                 }
-                started += 1;
-            }
-            if started < threads {
-                // Fewer helpers than asked: a team that cannot run its shares runs none.
-                return Box::leak(Box::new(Team {
-                    threads: 1,
-                    state: Line(AtomicU64::new(0)),
-                    pass: AtomicPtr::new(std::ptr::null_mut()),
-                    done: Vec::new(),
-                    panicked: Mutex::new(None),
-                    busy: Mutex::new(()),
-                    sleepers: AtomicUsize::new(0),
-                    wake: (Mutex::new(()), Condvar::new()),
-                }));
             }
             team
         })
+    }
+
+    /// A team's state for `threads` threads, with no helper started.
+    fn new(threads: usize) -> Team {
+        Team {
+            threads,
+            state: Line(AtomicU64::new(0)),
+            pass: AtomicPtr::new(std::ptr::null_mut()),
+            done: (0..threads)
+                .map(|_| Done {
+                    epoch: AtomicU64::new(0),
+                    busy: AtomicU64::new(0),
+                })
+                .collect(),
+            panicked: Mutex::new(None),
+            busy: Mutex::new(()),
+            sleepers: AtomicUsize::new(0),
+            wake: (Mutex::new(()), Condvar::new()),
+        }
     }
 
     /// Number of threads of the team (the caller included).

@@ -411,7 +411,7 @@ impl World {
         let measure = pack && ref_x.len() == n;
         let mut moved = [0.0; 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
-        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r| {
+        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r, _| {
             // SAFETY: chunks are disjoint ranges of 0..n.
             let (x, y, th, vx, vy, w) = unsafe {
                 (
@@ -510,7 +510,7 @@ impl World {
         let measure = ref_x.len() == d.radius.len();
         let mut moved = [0.0; 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
-        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r| {
+        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r, _| {
             let discs = g.first_disc[r.start] as usize..g.first_disc[r.end] as usize;
             let base = discs.start;
             // SAFETY: grain chunks own disjoint, contiguous disc ranges.
@@ -566,38 +566,34 @@ impl World {
         } else {
             &mut self.grain_shares
         };
-        // The pass's shares (the same as `for_each_share` takes below), as disc boundaries.
-        let mut split = [0; MAX_THREADS + 1];
-        let threads = shares.chunk_split(n_discs, DISCS_PER_BLOCK, &mut split);
-        let share_of = |c: usize| {
-            let k = (0..threads).rfind(|&k| split[k] <= c).unwrap_or(0);
-            (
-                k,
-                split[k] * DISCS_PER_BLOCK..(split[k + 1] * DISCS_PER_BLOCK).min(n_discs),
-            )
-        };
         let (sxi_next, spending, sscratch) = (
             Shared::new(&mut self.list.xi_next),
             Shared::new(&mut self.pending),
             Shared::new(&mut self.boundary),
         );
         let list = &self.list;
-        for_each_share(shares, n_discs, DISCS_PER_BLOCK, &mut self.pair_checks, |discs| {
-            let (k, share) = share_of(discs.start / DISCS_PER_BLOCK);
-            let pairs = list.pairs_of(discs.clone());
-            // SAFETY: the blocks of a share run in order on one thread, each
-            // taking the sums from its first disc to the share's end (so two
-            // live ranges never overlap); shares, the blocks' pair ranges and
-            // the threads' scratch are disjoint.
-            let pending = unsafe { spending.range(discs.start..share.end) };
-            if k > 0 && discs.start == share.start {
-                let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
-                boundary_pass::<L, FRICTION, WORK>(&law, &params, dt, state, list, share, scratch, pending);
-            }
-            let xi_next = unsafe { sxi_next.range(pairs.clone()) };
-            let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
-            block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, pairs, discs.start, pending)
-        });
+        for_each_share(
+            shares,
+            n_discs,
+            DISCS_PER_BLOCK,
+            &mut self.pair_checks,
+            |discs, share| {
+                let (k, share) = (share.index, share.items.clone());
+                let pairs = list.pairs_of(discs.clone());
+                // SAFETY: the blocks of a share run in order on one thread, each
+                // taking the sums from its first disc to the share's end (so two
+                // live ranges never overlap); shares, the blocks' pair ranges and
+                // the threads' scratch are disjoint.
+                let pending = unsafe { spending.range(discs.start..share.end) };
+                if k > 0 && discs.start == share.start {
+                    let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
+                    boundary_pass::<L, FRICTION, WORK>(&law, &params, dt, state, list, share, scratch, pending);
+                }
+                let xi_next = unsafe { sxi_next.range(pairs.clone()) };
+                let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
+                block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, pairs, discs.start, pending)
+            },
+        );
         if FRICTION {
             self.list.advance_springs();
         }
@@ -615,7 +611,7 @@ impl World {
         totals
     }
 
-    /// Single-disc grains: pair sums (pending and cross pairs), walls,
+    /// Single-disc grains: pair sums (pending from the force pass), walls,
     /// gravity and second kick in one pass.
     fn gather_and_kick_single<
         L: ElasticLaw,
@@ -647,70 +643,76 @@ impl World {
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
         let coeffs = &self.coefficients;
         let spending = Shared::new(&mut self.pending);
-        for_each_share(&mut self.grain_shares, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
-            // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
-            let (fx, fy, tq, vx, vy, w, wall_xi, pending) = unsafe {
-                (
-                    sfx.range(r.clone()),
-                    sfy.range(r.clone()),
-                    stq.range(r.clone()),
-                    svx.range(r.clone()),
-                    svy.range(r.clone()),
-                    sw.range(r.clone()),
-                    swall.range(r.clone()),
-                    spending.range(r.clone()),
-                )
-            };
-            let mut t = GrainTotals {
-                check: disc_forces::<L, FRICTION, WORK>(
-                    &law,
-                    &params,
-                    dt,
-                    walls,
-                    r.clone(),
-                    pending,
-                    wall_xi,
-                    (&mut *fx, &mut *fy, &mut *tq),
-                ),
-                ..GrainTotals::default()
-            };
-            let len = r.len();
-            let (mass, inertia, reach, coeffs) = (
-                &mass[r.clone()][..len],
-                &inertia[r.clone()][..len],
-                &reach[r.clone()][..len],
-                &coeffs[r][..len],
-            );
-            let (fx, fy, tq, vx, vy, w) = (
-                &mut fx[..len],
-                &mut fy[..len],
-                &tq[..len],
-                &mut vx[..len],
-                &mut vy[..len],
-                &mut w[..len],
-            );
-            for k in 0..len {
-                fx[k] += mass[k] * gx;
-                fy[k] += mass[k] * gy;
-                if KICK {
-                    let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                    finish_grain::<DRAG, WORK>(
-                        &coeffs[k],
-                        (fx[k], fy[k], tq[k]),
-                        v,
-                        (mass[k], inertia[k], reach[k]),
-                        &mut t,
-                    );
+        for_each_share(
+            &mut self.grain_shares,
+            n,
+            GRAIN_CHUNK,
+            &mut self.grain_totals,
+            |r, _| {
+                // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
+                let (fx, fy, tq, vx, vy, w, wall_xi, pending) = unsafe {
+                    (
+                        sfx.range(r.clone()),
+                        sfy.range(r.clone()),
+                        stq.range(r.clone()),
+                        svx.range(r.clone()),
+                        svy.range(r.clone()),
+                        sw.range(r.clone()),
+                        swall.range(r.clone()),
+                        spending.range(r.clone()),
+                    )
+                };
+                let mut t = GrainTotals {
+                    check: disc_forces::<L, FRICTION, WORK>(
+                        &law,
+                        &params,
+                        dt,
+                        walls,
+                        r.clone(),
+                        pending,
+                        wall_xi,
+                        (&mut *fx, &mut *fy, &mut *tq),
+                    ),
+                    ..GrainTotals::default()
+                };
+                let len = r.len();
+                let (mass, inertia, reach, coeffs) = (
+                    &mass[r.clone()][..len],
+                    &inertia[r.clone()][..len],
+                    &reach[r.clone()][..len],
+                    &coeffs[r][..len],
+                );
+                let (fx, fy, tq, vx, vy, w) = (
+                    &mut fx[..len],
+                    &mut fy[..len],
+                    &tq[..len],
+                    &mut vx[..len],
+                    &mut vy[..len],
+                    &mut w[..len],
+                );
+                for k in 0..len {
+                    fx[k] += mass[k] * gx;
+                    fy[k] += mass[k] * gy;
+                    if KICK {
+                        let v = (&mut vx[k], &mut vy[k], &mut w[k]);
+                        finish_grain::<DRAG, WORK>(
+                            &coeffs[k],
+                            (fx[k], fy[k], tq[k]),
+                            v,
+                            (mass[k], inertia[k], reach[k]),
+                            &mut t,
+                        );
+                    }
                 }
-            }
-            t
-        });
+                t
+            },
+        );
         self.grain_totals
             .iter()
             .fold(GrainTotals::default(), |a, b| a.merge(*b))
     }
 
-    /// Rods: per-disc pair sums (pending and cross pairs) and walls into the disc force arrays.
+    /// Rods: per-disc pair sums (pending from the force pass) and walls into the disc force arrays.
     fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, law: L) {
         let dt = self.settings.dt;
         let params = self.settings.contact;
@@ -724,7 +726,7 @@ impl World {
         );
         let swall = Shared::new(&mut self.wall_xi);
         let spending = Shared::new(&mut self.pending);
-        for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r| {
+        for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r, _| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
             let (fx, fy, tq, wall_xi, pending) = unsafe {
                 (
@@ -757,45 +759,51 @@ impl World {
         );
         let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
         let coeffs = &self.coefficients;
-        for_each_share(&mut self.grain_shares, n, GRAIN_CHUNK, &mut self.grain_totals, |r| {
-            // SAFETY: chunks are disjoint ranges of 0..n grains.
-            let (fx, fy, tq, vx, vy, w) = unsafe {
-                (
-                    sfx.range(r.clone()),
-                    sfy.range(r.clone()),
-                    stq.range(r.clone()),
-                    svx.range(r.clone()),
-                    svy.range(r.clone()),
-                    sw.range(r.clone()),
-                )
-            };
-            let mut t = GrainTotals::default();
-            for (k, gi) in r.enumerate() {
-                let (s, c) = theta[gi].sin_cos();
-                let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
-                for disc in first[gi] as usize..first[gi + 1] as usize {
-                    let b = d.offset[disc];
-                    let (bx, by) = (b * c, b * s);
-                    sx += d.fx[disc];
-                    sy += d.fy[disc];
-                    st += d.torque[disc] + (bx * d.fy[disc] - by * d.fx[disc]);
+        for_each_share(
+            &mut self.grain_shares,
+            n,
+            GRAIN_CHUNK,
+            &mut self.grain_totals,
+            |r, _| {
+                // SAFETY: chunks are disjoint ranges of 0..n grains.
+                let (fx, fy, tq, vx, vy, w) = unsafe {
+                    (
+                        sfx.range(r.clone()),
+                        sfy.range(r.clone()),
+                        stq.range(r.clone()),
+                        svx.range(r.clone()),
+                        svy.range(r.clone()),
+                        sw.range(r.clone()),
+                    )
+                };
+                let mut t = GrainTotals::default();
+                for (k, gi) in r.enumerate() {
+                    let (s, c) = theta[gi].sin_cos();
+                    let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
+                    for disc in first[gi] as usize..first[gi + 1] as usize {
+                        let b = d.offset[disc];
+                        let (bx, by) = (b * c, b * s);
+                        sx += d.fx[disc];
+                        sy += d.fy[disc];
+                        st += d.torque[disc] + (bx * d.fy[disc] - by * d.fx[disc]);
+                    }
+                    fx[k] = sx + mass[gi] * gx;
+                    fy[k] = sy + mass[gi] * gy;
+                    tq[k] = st;
+                    if KICK {
+                        let v = (&mut vx[k], &mut vy[k], &mut w[k]);
+                        finish_grain::<DRAG, WORK>(
+                            &coeffs[gi],
+                            (fx[k], fy[k], tq[k]),
+                            v,
+                            (mass[gi], inertia[gi], reach[gi]),
+                            &mut t,
+                        );
+                    }
                 }
-                fx[k] = sx + mass[gi] * gx;
-                fy[k] = sy + mass[gi] * gy;
-                tq[k] = st;
-                if KICK {
-                    let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                    finish_grain::<DRAG, WORK>(
-                        &coeffs[gi],
-                        (fx[k], fy[k], tq[k]),
-                        v,
-                        (mass[gi], inertia[gi], reach[gi]),
-                        &mut t,
-                    );
-                }
-            }
-            t
-        });
+                t
+            },
+        );
         let mut totals = self
             .grain_totals
             .iter()
