@@ -3,7 +3,7 @@
 # binaries (built from two commits) run the benchmark's 2000-disc `linear`
 # collapse from the same recorded preparation, alternating A, B, A, B, …
 # ROUNDS times (8) at each thread count, each run the median of REPEATS (5)
-# repeats. Reports per binary and thread count the median of the run
+# repeats of STEPS (2000) steps. Reports per binary and thread count the median of the run
 # medians and the fastest run seen, and whether the checksums (equal:
 # bit-identical trajectories) agree. A neighbouring tenant slows single runs
 # by up to half on this machine; alternating spreads that over both.
@@ -11,6 +11,9 @@
 #   cp target/release/examples/step_rate /tmp/a      (on one commit)
 #   cp target/release/examples/step_rate /tmp/b      (on the other)
 #   bash bench/ab.sh /tmp/a /tmp/b [THREADS…]        (default threads 1 2)
+#
+# A or B may be a script that sets step_rate's environment (STEP_RATE_WORK,
+# STEP_RATE_RECORD, …) and runs it with its arguments: the cost of recording.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 2 ] || { echo "usage: bench/ab.sh STEP_RATE_A STEP_RATE_B [THREADS...]" >&2; exit 2; }
@@ -19,6 +22,7 @@ shift 2
 if [ $# -ge 1 ]; then threads=("$@"); else threads=(1 2); fi
 rounds=${ROUNDS:-8}
 repeats=${REPEATS:-5}
+steps=${STEPS:-2000}
 dir=${AB_DIR:-out/ab}
 mkdir -p "$dir"
 scene=data/scenes/bench-linear.toml
@@ -35,7 +39,7 @@ for ((round = 0; round < rounds; round++)); do
         for bin in A B; do
             exe=$a
             [ "$bin" = B ] && exe=$b
-            out=$("$exe" "$scene" "$prep" 2000 "$t" "$repeats")
+            out=$("$exe" "$scene" "$prep" "$steps" "$t" "$repeats")
             rate=$(sed -nE 's/.*median [0-9.]+ s = ([0-9.]+) M.*fastest ([0-9.]+) M.*/\1 \2/p' <<<"$out")
             sum=$(sed -nE 's/^checksum (.*)/\1/p' <<<"$out")
             echo "$bin $t $rate $sum" >>"$log"

@@ -14,12 +14,19 @@
 //! the environment the side walls stay (for the cost of wall work); with
 //! `STEP_RATE_WORK=on` the dissipated energy is summed every step (as
 //! recording does); with `STEP_RATE_FRAME_EVERY=K` a frame with its
-//! contacts is built every K steps (as the recorder builds them, not written).
+//! contacts is built every K steps (as the recorder builds them, not written);
+//! with `STEP_RATE_RECORD=FILE.h5` each repeat is recorded into FILE.h5 by
+//! the recorder at the scene's collapse cadence (file creation and closing
+//! included in the time; `record.*` settings apply).
 
 use std::path::Path;
 use std::time::Instant;
 
-use sim::column::Column;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use sim::column::{Column, Observer, Phase};
+use sim::recorder::Recorder;
 use sim::scene::Scene;
 
 fn main() -> anyhow::Result<()> {
@@ -48,15 +55,31 @@ fn main() -> anyhow::Result<()> {
         Ok(v) => v.parse()?,
         Err(_) => 0,
     };
+    let record = std::env::var("STEP_RATE_RECORD").ok().map(std::path::PathBuf::from);
+    if record.is_some() {
+        column.world.set_work_tracking(true);
+        column.scene.record.enabled = true;
+    }
     let start = column.world.clone();
     let mut runs = Vec::new();
     let mut kept = 0;
     for _ in 0..repeats {
-        let mut w = start.clone();
+        column.world = start.clone();
         let t = Instant::now();
+        let mut recorder = match &record {
+            Some(path) => Some(Recorder::start(path, &column, None, Arc::new(AtomicBool::new(false)))?),
+            None => None,
+        };
+        if let Some(r) = recorder.as_mut() {
+            r.phase_started(Phase::Collapse, &column.scene.collapse.clone(), &column.world);
+        }
+        let w = &mut column.world;
         pool.install(|| -> anyhow::Result<()> {
             for k in 1..=steps {
                 w.step()?;
+                if let Some(r) = recorder.as_mut() {
+                    r.stepped(Phase::Collapse, w.time, w);
+                }
                 if frame_every > 0 && k % frame_every == 0 {
                     let f = sim::snapshot::frame_of(&w, 1, w.time, true);
                     kept += f.contacts.map_or(0, |c| c.len());
@@ -64,8 +87,15 @@ fn main() -> anyhow::Result<()> {
             }
             Ok(())
         })?;
+        if let Some(r) = recorder {
+            r.finish(
+                schemas::Status::Completed,
+                &column.world,
+                schemas::RunSummary::default(),
+            )?;
+        }
         let seconds = t.elapsed().as_secs_f64();
-        runs.push((seconds, w));
+        runs.push((seconds, column.world.clone()));
     }
     runs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (seconds, w) = &runs[runs.len() / 2];

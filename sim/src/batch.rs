@@ -16,11 +16,6 @@ use crate::law::ElasticLaw;
 /// Pairs per batch.
 pub const BATCH: usize = 64;
 
-/// Lanes of the widest vector (eight f64 in AVX-512): a batch's last,
-/// partial vector is computed whole, its unused lanes on the no-contact
-/// pair [`Lanes::gather`] leaves there.
-pub const LANE_GROUP: usize = 8;
-
 /// One batch of pairs as lanes: the geometry and relative motion of pair k
 /// of the batch (i its first disc, j its second) in lane k.
 #[derive(Clone, Copy)]
@@ -118,8 +113,11 @@ impl Lanes {
 /// asked), ξ ← ξ + v_t·dt, F_t = −κ_t·ξ capped at μ·|F_n|. Lanes that do not
 /// touch get zero force and a forgotten spring (with WORK, its energy in
 /// `friction_work`). The work is added to `out`'s lanes, not stored.
-/// Only the first `used` lanes are computed (rounded up to a whole vector
-/// of [`LANE_GROUP`]); the others are left as they are.
+/// Every lane is computed, the unused lanes of a partial batch on the
+/// no-contact pair [`Lanes::gather`] leaves there (zero force, zero work):
+/// a loop of fixed length is vectorized whole, with WORK too, where a loop
+/// over the filled lanes only fell back to scalar code with WORK (2.7× the
+/// force time).
 #[inline(always)]
 pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
@@ -127,14 +125,12 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     dt: f64,
     lanes: &mut Lanes,
     out: &mut LaneForces,
-    used: usize,
 ) {
     let beta = params.normal_damping;
     let mu = params.friction;
     let kt = params.tangential_stiffness;
     let clamp = params.clamp_attractive;
-    let used = used.next_multiple_of(LANE_GROUP).min(BATCH);
-    for k in 0..used {
+    for k in 0..BATCH {
         let (dx, dy) = (lanes.dx[k], lanes.dy[k]);
         let (ri, rj) = (lanes.ri[k], lanes.rj[k]);
         let dist2 = dx * dx + dy * dy;
@@ -218,7 +214,7 @@ where
     assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
     for ((p, x), next) in pairs.chunks(BATCH).zip(xi.chunks(BATCH)).zip(xi_next.chunks_mut(BATCH)) {
         lanes.gather(state, p, x);
-        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces, p.len());
+        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
         each(p, &forces);
         if FRICTION {
             next.copy_from_slice(&lanes.xi[..next.len()]);
@@ -249,20 +245,19 @@ pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     dt: f64,
     lanes: &mut Lanes,
     out: &mut LaneForces,
-    used: usize,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor has AVX-512F (checked above).
-            return unsafe { compute_avx512::<L, FRICTION, WORK>(law, params, dt, lanes, out, used) };
+            return unsafe { compute_avx512::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2 (checked above).
-            return unsafe { compute_avx2::<L, FRICTION, WORK>(law, params, dt, lanes, out, used) };
+            return unsafe { compute_avx2::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
         }
     }
-    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out, used)
+    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -273,9 +268,8 @@ fn compute_avx512<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     dt: f64,
     lanes: &mut Lanes,
     out: &mut LaneForces,
-    used: usize,
 ) {
-    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out, used)
+    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -286,7 +280,6 @@ fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     dt: f64,
     lanes: &mut Lanes,
     out: &mut LaneForces,
-    used: usize,
 ) {
-    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out, used)
+    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
 }
