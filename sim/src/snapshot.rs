@@ -6,7 +6,7 @@ use schemas::{Contacts, Frame, Observables, WallContacts};
 
 use crate::contact::{Dissipation, resolve};
 use crate::law::{ElasticLaw, Law};
-use crate::world::{DissipatedEnergy, World};
+use crate::world::{DissipatedEnergy, World, centre_distance};
 
 /// Relative margin under which a spring counts as sitting at the Coulomb
 /// cap: frames evaluate F_n at v(n+1), the step capped it with F_n at v½.
@@ -52,35 +52,43 @@ impl World {
 
     /// Velocities of every disc at the current state, interleaved (vx, vy).
     pub fn disc_velocities_now(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(2 * self.discs.len());
+        let mut v = Vec::new();
+        self.disc_velocities_into(&mut v);
+        v
+    }
+
+    /// [`World::disc_velocities_now`] into `v` (its buffer reused).
+    fn disc_velocities_into(&self, v: &mut Vec<f64>) {
         if self.rod_path() {
+            v.clear();
             for k in 0..self.discs.len() {
                 let (vx, vy) = self.disc_velocity(k);
                 v.extend([vx, vy]);
             }
         } else {
-            let g = &self.grains;
-            v.extend(g.vx.iter().zip(&g.vy).flat_map(|(a, b)| [*a, *b]));
+            interleave_into(&self.grains.vx, &self.grains.vy, v);
         }
-        v
     }
 
     /// The contacts (δ > 0) at the current state with their forces as the
     /// next force evaluation would give them at the current velocities, and
     /// their tangential springs.
     pub fn contact_records(&self) -> (Contacts, WallContacts) {
-        self.contact_records_with(&self.disc_velocities_now())
+        let (mut c, mut w) = (Contacts::default(), WallContacts::default());
+        self.contact_records_into(&self.disc_velocities_now(), &mut c, &mut w);
+        (c, w)
     }
 
-    /// [`World::contact_records`] with the disc velocities given (interleaved).
-    fn contact_records_with(&self, v: &[f64]) -> (Contacts, WallContacts) {
+    /// [`World::contact_records`] with the disc velocities given
+    /// (interleaved), into `c` and `w` (their buffers reused).
+    fn contact_records_into(&self, v: &[f64], c: &mut Contacts, w: &mut WallContacts) {
         let (x, y) = self.disc_positions();
         let r = &self.discs.radius;
-        let mut c = Contacts::default();
+        clear_contacts(c);
         for (p, &spring) in self.list.pairs.iter().zip(&self.list.xi) {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
-            let dist = dx.hypot(dy);
+            let dist = centre_distance(x, y, i, j);
             let overlap = r[i] + r[j] - dist;
             if overlap <= 0.0 {
                 continue;
@@ -95,7 +103,7 @@ impl World {
             c.tangential_spring.push(spring);
             c.sliding.push(sliding);
         }
-        let mut w = WallContacts::default();
+        clear_wall_contacts(w);
         for (k, wall) in self.walls.iter().enumerate().filter(|(_, w)| w.active) {
             for i in 0..r.len() {
                 let overlap = wall.overlap(x[i], y[i], r[i]);
@@ -114,7 +122,6 @@ impl World {
                 w.sliding.push(sliding);
             }
         }
-        (c, w)
     }
 
     /// Puts the dynamic state of `f` into this world (built from the same
@@ -205,18 +212,70 @@ impl World {
     }
 }
 
+/// (x0, y0, x1, y1, …) from the columns `a` and `b`, into `out`.
+fn interleave_into(a: &[f64], b: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(2 * a.len(), 0.0);
+    for ((xy, &x), &y) in out.chunks_exact_mut(2).zip(a).zip(b) {
+        xy[0] = x;
+        xy[1] = y;
+    }
+}
+
+/// `src` into `out` (its buffer reused).
+fn copy_into<T: Copy>(src: &[T], out: &mut Vec<T>) {
+    out.clear();
+    out.extend_from_slice(src);
+}
+
+fn clear_contacts(c: &mut Contacts) {
+    c.pair.clear();
+    for v in [
+        &mut c.normal_force,
+        &mut c.tangential_force,
+        &mut c.overlap,
+        &mut c.tangential_spring,
+    ] {
+        v.clear();
+    }
+    c.sliding.clear();
+}
+
+fn clear_wall_contacts(w: &mut WallContacts) {
+    w.disc.clear();
+    w.wall.clear();
+    for v in [
+        &mut w.normal_force,
+        &mut w.tangential_force,
+        &mut w.overlap,
+        &mut w.tangential_spring,
+    ] {
+        v.clear();
+    }
+    w.sliding.clear();
+}
+
 /// The world's state as a frame at `time` of phase `phase` (contacts and
 /// wall contacts when `contacts`).
 pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
+    let mut frame = Frame::default();
+    fill_frame(world, phase, time, contacts, &mut frame);
+    frame
+}
+
+/// [`frame_of`] into `f`, reusing its buffers (a recycled frame: no
+/// allocation once the buffers have grown to the run's sizes).
+pub fn fill_frame(world: &World, phase: u8, time: f64, contacts: bool, f: &mut Frame) {
     let g = &world.grains;
     let (x, y) = world.disc_positions();
-    let disc_position: Vec<f64> = x.iter().zip(y).flat_map(|(a, b)| [*a, *b]).collect();
-    let disc_velocity = world.disc_velocities_now();
-    let pairs = |a: &[f64], b: &[f64]| a.iter().zip(b).flat_map(|(a, b)| [*a, *b]).collect::<Vec<f64>>();
+    interleave_into(x, y, &mut f.disc_position);
+    world.disc_velocities_into(&mut f.disc_velocity);
     let kinetic = world.measure_kinetic();
     let d = world.dissipated;
-    let (c, w, elastic, count) = if contacts {
-        let (c, w) = world.contact_records_with(&disc_velocity);
+    let (elastic, count) = if contacts {
+        let c = f.contacts.get_or_insert_with(Contacts::default);
+        let w = f.wall_contacts.get_or_insert_with(WallContacts::default);
+        world.contact_records_into(&f.disc_velocity, c, w);
         // Elastic energy and contact count from the records, in one pass.
         let s = world.settings();
         let kt = s.contact.tangential_stiffness;
@@ -228,36 +287,32 @@ pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
                 .sum()
         };
         let elastic = energy(&c.overlap, &c.tangential_spring) + energy(&w.overlap, &w.tangential_spring);
-        let count = (c.len() + w.len()) as u64;
-        (Some(c), Some(w), elastic, count)
+        (elastic, (c.len() + w.len()) as u64)
     } else {
-        (None, None, world.elastic_energy(), world.contact_count() as u64)
+        f.contacts = None;
+        f.wall_contacts = None;
+        (world.elastic_energy(), world.contact_count() as u64)
     };
-    Frame {
-        step: world.steps,
-        time,
-        phase,
-        disc_position,
-        disc_velocity,
-        grain_position: pairs(&g.x, &g.y),
-        grain_velocity: pairs(&g.vx, &g.vy),
-        grain_orientation: g.theta.clone(),
-        grain_angular_velocity: g.omega.clone(),
-        grain_force: pairs(&g.fx, &g.fy),
-        grain_torque: g.torque.clone(),
-        walls_active: world.walls.iter().map(|w| u8::from(w.active)).collect(),
-        observables: Observables {
-            kinetic_translation: kinetic.kinetic_translation,
-            kinetic_rotation: kinetic.kinetic_rotation,
-            potential_gravity: world.gravitational_energy(),
-            potential_elastic: elastic,
-            dissipated_damping: d.normal_damping,
-            dissipated_friction: d.friction,
-            dissipated_drag: d.drag,
-            dissipated_wall_removal: d.wall_removal,
-            contacts: count,
-        },
-        contacts: c,
-        wall_contacts: w,
-    }
+    f.step = world.steps;
+    f.time = time;
+    f.phase = phase;
+    interleave_into(&g.x, &g.y, &mut f.grain_position);
+    interleave_into(&g.vx, &g.vy, &mut f.grain_velocity);
+    copy_into(&g.theta, &mut f.grain_orientation);
+    copy_into(&g.omega, &mut f.grain_angular_velocity);
+    interleave_into(&g.fx, &g.fy, &mut f.grain_force);
+    copy_into(&g.torque, &mut f.grain_torque);
+    f.walls_active.clear();
+    f.walls_active.extend(world.walls.iter().map(|w| u8::from(w.active)));
+    f.observables = Observables {
+        kinetic_translation: kinetic.kinetic_translation,
+        kinetic_rotation: kinetic.kinetic_rotation,
+        potential_gravity: world.gravitational_energy(),
+        potential_elastic: elastic,
+        dissipated_damping: d.normal_damping,
+        dissipated_friction: d.friction,
+        dissipated_drag: d.drag,
+        dissipated_wall_removal: d.wall_removal,
+        contacts: count,
+    };
 }

@@ -903,7 +903,7 @@ impl World {
         let mut best = (0.0, 0.0, 0.0, String::new(), Vec::new());
         for p in &self.list.pairs {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let overlap = r[i] + r[j] - (x[i] - x[j]).hypot(y[i] - y[j]);
+            let overlap = r[i] + r[j] - centre_distance(x, y, i, j);
             let limit = law.overlap_limit(r[i], r[j]);
             if overlap / limit > best.0 {
                 best = (
@@ -949,7 +949,7 @@ impl World {
         let mut e = 0.0;
         for (p, xi) in self.list.pairs.iter().zip(&self.list.xi) {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let overlap = r[i] + r[j] - (x[i] - x[j]).hypot(y[i] - y[j]);
+            let overlap = r[i] + r[j] - centre_distance(x, y, i, j);
             if overlap > 0.0 {
                 e += law.energy(overlap) + 0.5 * kt * xi * xi;
             }
@@ -1010,7 +1010,7 @@ impl World {
             .iter()
             .filter(|p| {
                 let (i, j) = (p[0] as usize, p[1] as usize);
-                (x[i] - x[j]).hypot(y[i] - y[j]) < r[i] + r[j]
+                centre_distance(x, y, i, j) < r[i] + r[j]
             })
             .count();
         let walls: usize = self
@@ -1021,6 +1021,14 @@ impl World {
             .sum();
         pairs + walls
     }
+}
+
+/// |x_i − x_j| of discs i and j, as √(dx² + dy²), the force kernel's form
+/// (`hypot` is several times slower and differs in the last bit).
+#[inline]
+pub(crate) fn centre_distance(x: &[f64], y: &[f64], i: usize, j: usize) -> f64 {
+    let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// Second kick of one grain under its force and torque (fx, fy, τ), then
