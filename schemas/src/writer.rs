@@ -138,11 +138,11 @@ fn frames_per_chunk<T>(tail: &[usize]) -> usize {
     ((16 << 10) / row).clamp(1, 256)
 }
 
-/// A resizable dataset of contact rows (width 1 or 2), chunks of 64 KiB
-/// (written a chunk at a time, see [`PENDING_ROWS`]).
+/// A resizable dataset of contact rows (width 1 or 2), chunks of
+/// [`CONTACT_CHUNK_ROWS`] rows (written a chunk at a time, see [`Ragged`]).
 fn create_rows<T: H5Type>(group: &Group, name: &str, width: usize, opts: &WriteOptions) -> Result<Dataset> {
     let tail: &[usize] = if width == 1 { &[] } else { &[width] };
-    create_chunked::<T>(group, name, tail, (64 << 10) / (width * std::mem::size_of::<T>()), opts)
+    create_chunked::<T>(group, name, tail, CONTACT_CHUNK_ROWS, opts)
 }
 
 fn create_chunked<T: H5Type>(
@@ -215,16 +215,22 @@ fn static_1d<T: H5Type>(group: &Group, name: &str, data: &[T], unit: Option<&str
     Ok(ds)
 }
 
-/// Contact rows kept in memory until a chunk's worth is ready: appending a
-/// frame's few hundred rows to a compressed chunk would recompress it every
-/// frame.
-const PENDING_ROWS: usize = 8192;
+/// Rows per chunk of every contact dataset (64 KiB of pairs or of f64
+/// values). Rows are kept in memory and written a whole chunk at a time, so
+/// that each chunk is compressed and written once: appending a frame's few
+/// thousand rows to a partly filled compressed chunk would decompress and
+/// recompress it at every frame.
+const CONTACT_CHUNK_ROWS: usize = 8192;
 
 /// The ragged layout of one kind of contact.
 struct Ragged {
-    group: Group,
-    /// Disc–wall contacts (`disc`, `wall`) rather than pairs (`pair`).
-    wall: bool,
+    /// The row datasets, open for the whole run (so that the chunk cache
+    /// keeps a partly written chunk between flushes): the index datasets
+    /// (`pair`, or `disc` and `wall`), the [`layout::CONTACT_FIELDS`], `sliding`.
+    index_ds: Dataset,
+    wall_ds: Option<Dataset>,
+    value_ds: [Dataset; 4],
+    sliding_ds: Dataset,
     first: Series<u64>,
     count: Series<u64>,
     recorded: Series<u8>,
@@ -242,17 +248,24 @@ struct Ragged {
 impl Ragged {
     fn create(parent: &File, name: &str, opts: &WriteOptions, wall: bool) -> Result<Ragged> {
         let group = parent.create_group(name)?;
-        if wall {
-            create_rows::<u32>(&group, "disc", 1, opts)?;
-            create_rows::<u8>(&group, "wall", 1, opts)?;
+        let (index_ds, wall_ds) = if wall {
+            (
+                create_rows::<u32>(&group, "disc", 1, opts)?,
+                Some(create_rows::<u8>(&group, "wall", 1, opts)?),
+            )
         } else {
-            create_rows::<u32>(&group, "pair", 2, opts)?;
-        }
+            (create_rows::<u32>(&group, "pair", 2, opts)?, None)
+        };
+        let mut fields = Vec::new();
         for (field, u) in layout::CONTACT_FIELDS {
             let ds = create_rows::<f64>(&group, field, 1, opts)?;
             set_str(&ds, "unit", u)?;
+            fields.push(ds);
         }
-        create_rows::<u8>(&group, "sliding", 1, opts)?;
+        let value_ds: [Dataset; 4] = fields
+            .try_into()
+            .map_err(|_| hdf5::Error::from("four contact fields expected"))?;
+        let sliding_ds = create_rows::<u8>(&group, "sliding", 1, opts)?;
         let first = Series::create(&group, "first", &[], None, opts)?;
         let count = Series::create(&group, "count", &[], None, opts)?;
         let recorded = Series::create(&group, "recorded", &[], None, opts)?;
@@ -262,8 +275,10 @@ impl Ragged {
             g.link_hard(&format!("/{}", layout::TIME), "time")?;
         }
         Ok(Ragged {
-            group,
-            wall,
+            index_ds,
+            wall_ds,
+            value_ds,
+            sliding_ds,
             first,
             count,
             recorded,
@@ -274,6 +289,10 @@ impl Ragged {
             values: Default::default(),
             sliding: Vec::new(),
         })
+    }
+
+    fn width(&self) -> usize {
+        if self.wall_ds.is_some() { 1 } else { 2 }
     }
 
     /// Indexes the contacts of `frame` (`None`: not recorded in it) and
@@ -296,40 +315,39 @@ impl Ragged {
         self.first.push(&[first])?;
         self.count.push(&[count])?;
         self.recorded.push(&[u8::from(rows.is_some())])?;
-        if self.rows - self.written >= PENDING_ROWS {
-            self.drain()?;
+        // Whole chunks only: up to the last chunk boundary reached.
+        let boundary = self.rows / CONTACT_CHUNK_ROWS * CONTACT_CHUNK_ROWS;
+        if boundary > self.written {
+            self.drain(boundary - self.written)?;
         }
         Ok(rows.map(|_| (first, count)))
     }
 
-    /// Writes the pending rows and index entries.
+    /// Writes every pending row and index entry.
     fn drain_all(&mut self) -> Result<()> {
-        self.drain()?;
+        self.drain(self.rows - self.written)?;
         self.first.drain()?;
         self.count.drain()?;
         self.recorded.drain()
     }
 
-    /// Writes the pending rows.
-    fn drain(&mut self) -> Result<()> {
+    /// Writes the first `rows` pending rows.
+    fn drain(&mut self, rows: usize) -> Result<()> {
         let at = self.written;
-        if self.wall {
-            append_rows(&self.group.dataset("disc")?, at, 1, &self.index)?;
-            append_rows(&self.group.dataset("wall")?, at, 1, &self.wall_index)?;
-        } else {
-            append_rows(&self.group.dataset("pair")?, at, 2, &self.index)?;
+        let width = self.width();
+        append_rows(&self.index_ds, at, width, &self.index[..rows * width])?;
+        self.index.drain(..rows * width);
+        if let Some(ds) = &self.wall_ds {
+            append_rows(ds, at, 1, &self.wall_index[..rows])?;
+            self.wall_index.drain(..rows);
         }
-        for ((field, _), data) in layout::CONTACT_FIELDS.iter().zip(&self.values) {
-            append_rows(&self.group.dataset(field)?, at, 1, data)?;
+        for (ds, data) in self.value_ds.iter().zip(&mut self.values) {
+            append_rows(ds, at, 1, &data[..rows])?;
+            data.drain(..rows);
         }
-        append_rows(&self.group.dataset("sliding")?, at, 1, &self.sliding)?;
-        self.written = self.rows;
-        self.index.clear();
-        self.wall_index.clear();
-        for v in &mut self.values {
-            v.clear();
-        }
-        self.sliding.clear();
+        append_rows(&self.sliding_ds, at, 1, &self.sliding[..rows])?;
+        self.sliding.drain(..rows);
+        self.written += rows;
         Ok(())
     }
 }

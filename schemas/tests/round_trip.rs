@@ -87,3 +87,71 @@ fn a_file_takes_its_name_only_once_created_and_replaces_an_earlier_one() {
     assert_eq!(partial_path(&path), dir.join("run.h5.partial"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Contact rows are written a whole chunk (8192 rows) at a time and the
+/// rest kept until the next flush: frames whose rows straddle chunk
+/// boundaries, a flush in the middle of a chunk and a frame without
+/// contacts all read back exactly.
+#[test]
+fn contacts_across_chunks_and_flushes_round_trip_exactly() {
+    let dir = std::env::temp_dir().join(format!("schemas-rt-chunks-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.h5");
+    let st = statics(6, 1);
+    let mut w = Writer::create(&path, &st, &provenance(), WriteOptions::default()).unwrap();
+    let frames: Vec<Frame> = (0..12)
+        .map(|k| {
+            let mut f = frame(&st, k, k != 7);
+            // One disc per grain: the grain's centre and velocity are its disc's.
+            f.grain_position = f.disc_position.clone();
+            f.grain_velocity = f.disc_velocity.clone();
+            if let Some(c) = &mut f.contacts {
+                let nc = 2500 + 611 * k;
+                let v = |salt: f64| (0..nc).map(|i| i as f64 * salt + k as f64).collect::<Vec<_>>();
+                *c = Contacts {
+                    pair: (0..nc).map(|i| [i as u32, (i + k) as u32]).collect(),
+                    normal_force: v(0.5),
+                    tangential_force: v(-0.25),
+                    overlap: v(1e-6),
+                    tangential_spring: v(-1e-7),
+                    sliding: (0..nc).map(|i| ((i + k) % 3 == 0) as u8).collect(),
+                };
+                f.observables.contacts = nc as u64;
+            }
+            f
+        })
+        .collect();
+    for (k, f) in frames.iter().enumerate() {
+        w.append(f).unwrap();
+        if k == 4 {
+            w.flush().unwrap();
+        }
+    }
+    w.finish(&Status::Completed).unwrap();
+    let rows: usize = frames.iter().filter_map(|f| f.contacts.as_ref()).map(|c| c.len()).sum();
+    assert!(rows > 5 * 8192, "the frames span several chunks ({rows} rows)");
+    let r = Recording::open(&path).unwrap();
+    for (k, f) in frames.iter().enumerate() {
+        let back = r.frame(k, true).unwrap();
+        // Field by field, so that a failure does not print 10^4 rows.
+        let (a, b) = (back.contacts.as_ref(), f.contacts.as_ref());
+        assert_eq!(a.map(|c| c.len()), b.map(|c| c.len()), "frame {k}: contact count");
+        if let (Some(a), Some(b)) = (a, b) {
+            let first_bad = |x: &[f64], y: &[f64]| x.iter().zip(y).position(|(p, q)| p.to_bits() != q.to_bits());
+            assert!(a.pair == b.pair, "frame {k}: pairs differ");
+            assert!(a.sliding == b.sliding, "frame {k}: sliding differs");
+            for (name, x, y) in [
+                ("normal_force", &a.normal_force, &b.normal_force),
+                ("tangential_force", &a.tangential_force, &b.tangential_force),
+                ("overlap", &a.overlap, &b.overlap),
+                ("tangential_spring", &a.tangential_spring, &b.tangential_spring),
+            ] {
+                assert_eq!(first_bad(x, y), None, "frame {k}: {name} differs");
+            }
+        }
+        let (mut a, mut b) = (back, f.clone());
+        (a.contacts, b.contacts) = (None, None);
+        assert_eq!(a, b, "frame {k} without its contacts");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
