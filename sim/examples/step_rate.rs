@@ -81,7 +81,7 @@ fn main() -> anyhow::Result<()> {
                     r.stepped(Phase::Collapse, w.time, w);
                 }
                 if frame_every > 0 && k % frame_every == 0 {
-                    let f = sim::snapshot::frame_of(&w, 1, w.time, true);
+                    let f = sim::snapshot::frame_of(w, 1, w.time, true);
                     kept += f.contacts.map_or(0, |c| c.len());
                 }
             }
@@ -132,6 +132,16 @@ fn main() -> anyhow::Result<()> {
     );
     if frame_every > 0 {
         println!("frames with contacts every {frame_every} steps ({kept} contacts in all)");
+    }
+    if w.dissipated.normal_damping != 0.0 || w.dissipated.friction != 0.0 {
+        let d = &w.dissipated;
+        println!(
+            "dissipated: damping {:e} ({:016x}), friction {:e} ({:016x})",
+            d.normal_damping,
+            d.normal_damping.to_bits(),
+            d.friction,
+            d.friction.to_bits()
+        );
     }
     println!("checksum {checksum:016x}");
     Ok(())

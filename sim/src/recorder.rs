@@ -1,13 +1,22 @@
 //! The recorder: an [`Observer`] that turns the run into frames at the
-//! scene's cadence and hands them, over a bounded channel, to a writer
-//! thread that owns the HDF5 file (no HDF5 call happens on the simulation's
-//! threads). The writer flushes at a bounded interval of wall time, so a
-//! killed run keeps every frame written before its last flush.
+//! scene's cadence and hands them, over a channel, to a writer thread that
+//! owns the HDF5 file (no HDF5 call happens on the simulation's threads).
+//! The writer flushes at a bounded interval of wall time, so a killed run
+//! keeps every frame written before its last flush.
+//!
+//! The queue is bounded by frames and by time, and drained in batches: the
+//! writer runs in the idle scheduling class, on a core the simulation leaves
+//! free. When the simulation uses every core it gets almost no time, frames
+//! queue up, and once [`QUEUE_BYTES`] of them wait (or the oldest has waited
+//! half of `record.flush_seconds`) the simulation waits until the writer has
+//! written and flushed them all: a frame reaches the disk within
+//! `record.flush_seconds` either way. One hand-over per batch instead of one
+//! per frame: each stalls every thread of the step and wakes sleeping ones.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, SyncSender, channel, sync_channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -15,11 +24,15 @@ use schemas::{Frame, Provenance, RunSummary, StaticData, Status, WallInfo, Write
 
 use crate::column::{Column, Observer, Phase, PhaseOutcome, top};
 use crate::scene::{PhaseRecord, PhaseSettings, RecordSettings};
-use crate::snapshot::frame_of;
+use crate::snapshot::{fill_frame, frame_of};
 use crate::world::World;
 
-/// Frames that may wait for the writer before the simulation blocks.
-const QUEUE: usize = 4;
+/// Frames that may wait for the writer, in bytes of frame data, before the
+/// simulation waits for it to write them all (2 to [`QUEUE_FRAMES`] frames).
+const QUEUE_BYTES: usize = 64 << 20;
+
+/// At most this many frames wait for the writer.
+const QUEUE_FRAMES: usize = 256;
 
 enum Message {
     Frame(Box<Frame>),
@@ -27,6 +40,8 @@ enum Message {
     /// The preparation lasted this long: move earlier frames' time origin.
     WallsRemoved(f64),
     Summary(RunSummary),
+    /// Reply once everything sent before is written and flushed.
+    Sync(SyncSender<()>),
     Finish(Status),
 }
 
@@ -75,7 +90,17 @@ pub fn provenance(column: &Column, prepared_from: Option<String>) -> Provenance 
 /// Records a run into one HDF5 file.
 pub struct Recorder {
     path: PathBuf,
-    sender: Option<SyncSender<Message>>,
+    sender: Option<Sender<Message>>,
+    /// Frames the writer has written, sent back to be filled again (no
+    /// allocation per frame on the simulation's thread).
+    spare: Receiver<Box<Frame>>,
+    /// Frames sent and not yet written (the writer counts them down).
+    queued: Arc<AtomicUsize>,
+    /// When the oldest frame sent since the last hand-over was sent.
+    queued_since: Option<Instant>,
+    /// How many frames may wait (set from the first frame's size).
+    queue_frames: usize,
+    flush: Duration,
     thread: Option<JoinHandle<Result<(), WriteError>>>,
     settings: RecordSettings,
     phase: Phase,
@@ -106,7 +131,10 @@ impl Recorder {
             compress_floats: settings.compress_floats,
             ..WriteOptions::default()
         };
-        let (sender, receiver) = sync_channel::<Message>(QUEUE);
+        let (sender, receiver) = channel::<Message>();
+        let (spare_tx, spare) = sync_channel::<Box<Frame>>(QUEUE_FRAMES);
+        let queued = Arc::new(AtomicUsize::new(0));
+        let thread_queued = queued.clone();
         let (ready_tx, ready_rx) = sync_channel::<Result<(), WriteError>>(1);
         let failed = Arc::new(AtomicBool::new(false));
         let flush = Duration::from_secs_f64(settings.flush_seconds);
@@ -121,7 +149,7 @@ impl Recorder {
                         // frames are written in the idle class.
                         lower_priority();
                         let _ = ready_tx.send(Ok(()));
-                        write_loop(w, receiver, flush, &thread_failed)
+                        write_loop(w, receiver, (spare_tx, &thread_queued), flush, &thread_failed)
                     }
                     Err(e) => {
                         let _ = ready_tx.send(Err(e));
@@ -146,6 +174,11 @@ impl Recorder {
         Ok(Recorder {
             path: path.to_path_buf(),
             sender: Some(sender),
+            spare,
+            queued,
+            queued_since: None,
+            queue_frames: 0,
+            flush,
             thread: Some(thread),
             record: settings.phase(false),
             settings,
@@ -177,9 +210,34 @@ impl Recorder {
             Phase::Preparation => schemas::Phase::Preparation,
             Phase::Collapse => schemas::Phase::Collapse,
         };
-        let frame = frame_of(world, phase as u8, t, self.record.contacts);
+        let mut frame = self.spare.try_recv().unwrap_or_default();
+        fill_frame(world, phase as u8, t, self.record.contacts, &mut frame);
         self.last_step = Some(world.steps);
-        self.send(Message::Frame(Box::new(frame)));
+        if self.queue_frames == 0 {
+            self.queue_frames = (QUEUE_BYTES / frame_bytes(&frame).max(1)).clamp(2, QUEUE_FRAMES);
+        }
+        self.queued.fetch_add(1, Ordering::SeqCst);
+        self.send(Message::Frame(frame));
+        self.queued_since.get_or_insert_with(Instant::now);
+        if self.queued.load(Ordering::SeqCst) >= self.queue_frames {
+            self.hand_over();
+        }
+    }
+
+    /// Waits until the writer has written and flushed every frame sent
+    /// (nothing to wait for when it has kept up: it flushes on its own).
+    fn hand_over(&mut self) {
+        self.queued_since = None;
+        if self.queued.load(Ordering::SeqCst) == 0 {
+            return;
+        }
+        // A reply channel of its own: should the writer end without
+        // replying, the reply's sender is gone and the wait ends.
+        let (reply, replied) = sync_channel(1);
+        self.send(Message::Sync(reply));
+        if replied.recv().is_err() {
+            self.failed.store(true, Ordering::Relaxed);
+        }
     }
 
     /// Writes the summary, the final state (unless already written) and the
@@ -205,6 +263,8 @@ impl Recorder {
 impl Observer for Recorder {
     fn phase_started(&mut self, phase: Phase, _settings: &PhaseSettings, world: &World) {
         self.phase = phase;
+        // The phases may record different things: the queue is sized anew.
+        self.queue_frames = 0;
         self.record = self.settings.phase(phase == Phase::Collapse);
         if phase == Phase::Collapse && !self.origin_at_removal {
             // Started from a recorded preparation: no frame to move.
@@ -216,6 +276,9 @@ impl Observer for Recorder {
     }
 
     fn stepped(&mut self, _phase: Phase, t: f64, world: &World) {
+        if self.queued_since.is_some_and(|since| since.elapsed() >= self.flush / 2) {
+            self.hand_over();
+        }
         let interval = self.record.interval;
         // Half a step of slack, so that frames fall on the step nearest their time.
         if interval > 0.0 && t + 0.5 * world.settings().dt >= self.next {
@@ -273,7 +336,7 @@ impl Drop for Recorder {
 /// Puts the calling (writer) thread in the idle scheduling class: it runs on
 /// cores the simulation leaves free instead of preempting a worker, which
 /// would stall every fork-join step of the force loop. Should the writer fall
-/// behind, the bounded queue blocks the simulation and frees a core for it.
+/// behind, the hand-over makes the simulation wait and frees a core for it.
 fn lower_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: sched_setscheduler with pid 0 changes the calling thread only;
@@ -284,11 +347,27 @@ fn lower_priority() {
     }
 }
 
-/// The writer thread: writes what arrives, flushes when `flush` has passed
-/// since the last flush and something is unwritten, closes on Finish.
+/// Bytes of data in a frame.
+fn frame_bytes(f: &Frame) -> usize {
+    let per_disc = f.disc_position.len() + f.disc_velocity.len();
+    let per_grain = f.grain_position.len()
+        + f.grain_velocity.len()
+        + f.grain_orientation.len()
+        + f.grain_angular_velocity.len()
+        + f.grain_force.len()
+        + f.grain_torque.len();
+    // A contact row: two indices, four values, a flag.
+    let contacts = f.contacts.as_ref().map_or(0, |c| c.len()) + f.wall_contacts.as_ref().map_or(0, |c| c.len());
+    8 * (per_disc + per_grain) + 41 * contacts
+}
+
+/// The writer thread: writes what arrives (frames go back through `spare`
+/// once written, and are counted off `queued`), flushes when `flush` has
+/// passed since the last flush and something is unwritten, closes on Finish.
 fn write_loop(
     mut w: Writer,
     receiver: Receiver<Message>,
+    (spare, queued): (SyncSender<Box<Frame>>, &AtomicUsize),
     flush: Duration,
     failed: &AtomicBool,
 ) -> Result<(), WriteError> {
@@ -303,28 +382,43 @@ fn write_loop(
                 break Status::Failed("the run ended without closing the recording".into());
             }
         };
+        let mut ack = None;
         if let Some(m) = message {
             let result = match m {
                 Message::Finish(status) => break status,
+                Message::Sync(reply) => {
+                    ack = Some(reply);
+                    Ok(())
+                }
+                Message::Frame(f) => {
+                    let written = if error.is_some() { Ok(()) } else { w.append(&f) };
+                    queued.fetch_sub(1, Ordering::SeqCst);
+                    let _ = spare.try_send(f);
+                    written
+                }
                 _ if error.is_some() => Ok(()),
-                Message::Frame(f) => w.append(&f),
                 Message::Checkpoint(name, f) => w.write_checkpoint(name, &f),
                 Message::WallsRemoved(d) => w.set_origin_at_wall_removal(d),
                 Message::Summary(s) => w.write_summary(&s),
             };
-            dirty = true;
+            dirty |= ack.is_none();
             if let Err(e) = result {
                 failed.store(true, Ordering::Relaxed);
                 error.get_or_insert(e);
             }
         }
-        if dirty && error.is_none() && last_flush.elapsed() >= flush {
+        if dirty && error.is_none() && (ack.is_some() || last_flush.elapsed() >= flush) {
             if let Err(e) = w.flush() {
                 failed.store(true, Ordering::Relaxed);
                 error.get_or_insert(e);
             }
             last_flush = Instant::now();
             dirty = false;
+        }
+        // A hand-over is answered once what came before it is written and
+        // flushed.
+        if let Some(reply) = ack {
+            let _ = reply.send(());
         }
     };
     let status = match &error {

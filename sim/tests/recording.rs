@@ -97,16 +97,34 @@ impl Observer for Capture {
 
 #[test]
 fn recorded_frames_equal_the_engine_state_exactly() {
-    let dir = workdir("exact");
+    recorded_frames_equal_the_engine_state("exact", &[LINEAR]);
+}
+
+/// With a flush interval far below a step's time the simulation hands the
+/// queue over to the writer (waits until it is written and flushed) at
+/// nearly every step: no frame is lost, doubled or reordered, and the
+/// frames the writer hands back are refilled exactly.
+#[test]
+fn frames_handed_over_at_every_step_equal_the_engine_state_exactly() {
+    recorded_frames_equal_the_engine_state("handed-over", &[LINEAR, "record.flush_seconds=1e-6"]);
+}
+
+fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) {
+    let dir = workdir(name);
     let scene = scene_file(&dir);
     let out = dir.join("run.h5");
-    let o = run_ok(sim(&scene, &out, &[LINEAR]));
+    let o = run_ok(sim(&scene, &out, settings));
     let rec = Recording::open(&out).unwrap();
     assert_eq!(rec.status, Status::Completed);
     assert!((rec.summary.initial_height.unwrap() - printed_h0(&o)).abs() < 1e-4);
 
     // The same run in process (the engine is deterministic), capturing frames at the recorded steps.
-    let mut column = Column::new(Scene::load(&scene, &[LINEAR.into(), "run.threads=1".into()]).unwrap()).unwrap();
+    let overrides: Vec<String> = settings
+        .iter()
+        .map(|s| s.to_string())
+        .chain(["run.threads=1".into()])
+        .collect();
+    let mut column = Column::new(Scene::load(&scene, &overrides).unwrap()).unwrap();
     column.world.set_work_tracking(true);
     let mut capture = Capture {
         wanted: (0..rec.frames()).map(|k| ((rec.steps[k], rec.phases[k]), ())).collect(),
