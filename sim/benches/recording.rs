@@ -5,6 +5,9 @@
 //! dissipated-energy tracking that recording turns on, and the fixed part
 //! of recording alone (file created, one frame, closed). Target: at most 10 % slower.
 //! Each sample starts from the same prepared column and writes a new file.
+//! Criterion measures the variants one after the other, so a change in the
+//! machine's load between them biases their ratios; `bench/recording.sh`
+//! alternates them and reports ratios within a round (the figures quoted).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -81,17 +84,17 @@ fn bench(c: &mut Criterion) {
                 column.world.set_work_tracking(true);
                 let w = &mut column.world;
                 let mut next = 0.0;
-                let mut kept = 0usize;
+                let mut frame = schemas::Frame::default();
                 pool.install(|| {
                     while w.time < DURATION {
                         w.step().unwrap();
                         if w.time >= next {
-                            kept += sim::snapshot::frame_of(w, 1, w.time, true).disc_position.len();
+                            sim::snapshot::fill_frame(w, 1, w.time, true, &mut frame);
                             next += 0.1;
                         }
                     }
                 });
-                kept
+                frame.disc_position.len()
             })
         });
         group.bench_function(format!("{threads}-thread/open-and-close-only"), |b| {

@@ -63,6 +63,7 @@ fn main() -> anyhow::Result<()> {
     let start = column.world.clone();
     let mut runs = Vec::new();
     let mut kept = 0;
+    let mut frame = schemas::Frame::default();
     for _ in 0..repeats {
         column.world = start.clone();
         let t = Instant::now();
@@ -73,20 +74,26 @@ fn main() -> anyhow::Result<()> {
         if let Some(r) = recorder.as_mut() {
             r.phase_started(Phase::Collapse, &column.scene.collapse.clone(), &column.world);
         }
+        // Time the simulation's thread spends in the recorder (building and
+        // handing over frames), and closing the file.
+        let mut recording = t.elapsed();
         let w = &mut column.world;
         pool.install(|| -> anyhow::Result<()> {
             for k in 1..=steps {
                 w.step()?;
                 if let Some(r) = recorder.as_mut() {
+                    let t = Instant::now();
                     r.stepped(Phase::Collapse, w.time, w);
+                    recording += t.elapsed();
                 }
                 if frame_every > 0 && k % frame_every == 0 {
-                    let f = sim::snapshot::frame_of(w, 1, w.time, true);
-                    kept += f.contacts.map_or(0, |c| c.len());
+                    sim::snapshot::fill_frame(w, 1, w.time, true, &mut frame);
+                    kept += frame.contacts.as_ref().map_or(0, |c| c.len());
                 }
             }
             Ok(())
         })?;
+        let closing = Instant::now();
         if let Some(r) = recorder {
             r.finish(
                 schemas::Status::Completed,
@@ -94,11 +101,12 @@ fn main() -> anyhow::Result<()> {
                 schemas::RunSummary::default(),
             )?;
         }
+        let closing = closing.elapsed();
         let seconds = t.elapsed().as_secs_f64();
-        runs.push((seconds, column.world.clone()));
+        runs.push((seconds, column.world.clone(), recording, closing));
     }
     runs.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (seconds, w) = &runs[runs.len() / 2];
+    let (seconds, w, recording, closing) = &runs[runs.len() / 2];
     let n = w.discs.len() as f64;
     let rate = steps as f64 * n / seconds;
     let per = |d: std::time::Duration| d.as_secs_f64() / (steps as f64 * n) * 1e9;
@@ -130,6 +138,13 @@ fn main() -> anyhow::Result<()> {
         w.list().pairs.len(),
         w.contact_count()
     );
+    if record.is_some() {
+        println!(
+            "recorder: {:.1} ms on the simulation's thread while stepping, {:.1} ms closing the file",
+            recording.as_secs_f64() * 1e3,
+            closing.as_secs_f64() * 1e3
+        );
+    }
     if frame_every > 0 {
         println!("frames with contacts every {frame_every} steps ({kept} contacts in all)");
     }
