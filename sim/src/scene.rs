@@ -290,8 +290,8 @@ impl RestSettings {
 pub struct RecordSettings {
     /// Write the recording (`<output>.h5` and its XDMF sidecars).
     pub enabled: bool,
-    /// Longest wall time between two flushes to disk (seconds): what a
-    /// killed run can lose.
+    /// Longest wall time before a recorded frame is flushed to disk
+    /// (seconds): what a killed run can lose.
     pub flush_seconds: f64,
     /// gzip level 0–9 (with shuffle) of the integer datasets (contact pairs,
     /// flags); 0 stores everything uncompressed.

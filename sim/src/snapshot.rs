@@ -228,31 +228,35 @@ fn copy_into<T: Copy>(src: &[T], out: &mut Vec<T>) {
     out.extend_from_slice(src);
 }
 
+/// Empties the rows of `c`, keeping their buffers.
 fn clear_contacts(c: &mut Contacts) {
     c.pair.clear();
-    for v in [
+    c.sliding.clear();
+    clear_values([
         &mut c.normal_force,
         &mut c.tangential_force,
         &mut c.overlap,
         &mut c.tangential_spring,
-    ] {
-        v.clear();
-    }
-    c.sliding.clear();
+    ]);
 }
 
+/// Empties the rows of `w`, keeping their buffers.
 fn clear_wall_contacts(w: &mut WallContacts) {
     w.disc.clear();
     w.wall.clear();
-    for v in [
+    w.sliding.clear();
+    clear_values([
         &mut w.normal_force,
         &mut w.tangential_force,
         &mut w.overlap,
         &mut w.tangential_spring,
-    ] {
+    ]);
+}
+
+fn clear_values(values: [&mut Vec<f64>; 4]) {
+    for v in values {
         v.clear();
     }
-    w.sliding.clear();
 }
 
 /// The world's state as a frame at `time` of phase `phase` (contacts and
