@@ -83,7 +83,6 @@ impl NeighbourList {
     /// Rebuilds the list from disc positions; with `keep_history` the
     /// tangential spring of every pair present before and after is kept.
     /// The pair search runs on `threads` threads; the list is the same for any count.
-    #[allow(clippy::too_many_arguments)]
     pub fn build(&mut self, x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], keep_history: bool, threads: usize) {
         let n = x.len();
         self.builds += 1;

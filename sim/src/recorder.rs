@@ -100,7 +100,9 @@ pub struct Recorder {
     queued_since: Option<Instant>,
     /// How many frames may wait (set from the first frame's size).
     queue_frames: usize,
-    flush: Duration,
+    /// How long the oldest frame may wait before a hand-over: half of
+    /// `record.flush_seconds`, so that it is on disk within the whole.
+    hand_over_after: Duration,
     thread: Option<JoinHandle<Result<(), WriteError>>>,
     settings: RecordSettings,
     phase: Phase,
@@ -178,7 +180,7 @@ impl Recorder {
             queued,
             queued_since: None,
             queue_frames: 0,
-            flush,
+            hand_over_after: flush / 2,
             thread: Some(thread),
             record: settings.phase(false),
             settings,
@@ -276,7 +278,10 @@ impl Observer for Recorder {
     }
 
     fn stepped(&mut self, _phase: Phase, t: f64, world: &World) {
-        if self.queued_since.is_some_and(|since| since.elapsed() >= self.flush / 2) {
+        if self
+            .queued_since
+            .is_some_and(|since| since.elapsed() >= self.hand_over_after)
+        {
             self.hand_over();
         }
         let interval = self.record.interval;

@@ -101,11 +101,12 @@ fn recorded_frames_equal_the_engine_state_exactly() {
 }
 
 /// With a flush interval far below a step's time the simulation hands the
-/// queue over to the writer (waits until it is written and flushed) at
-/// nearly every step: no frame is lost, doubled or reordered, and the
-/// frames the writer hands back are refilled exactly.
+/// queue over to the writer (waits until it is written and flushed)
+/// whenever a frame is queued: 160 hand-overs in this run when counted on
+/// 2026-12-16 (the test cannot see them). No frame is lost, doubled or
+/// reordered, and the frames the writer hands back are refilled exactly.
 #[test]
-fn frames_handed_over_at_every_step_equal_the_engine_state_exactly() {
+fn frames_with_a_flush_interval_below_a_step_equal_the_engine_state_exactly() {
     recorded_frames_equal_the_engine_state("handed-over", &[LINEAR, "record.flush_seconds=1e-6"]);
 }
 
