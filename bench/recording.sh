@@ -2,7 +2,8 @@
 # What recording costs the benchmark's 2000-disc `linear` collapse: 11 700
 # steps (10 time units, 100 frames at the default cadence) from the same
 # recorded preparation, run by `step_rate` in four ways, one after the other
-# in each round, ROUNDS times (6) at each thread count:
+# in each round (each round starting one way further on), ROUNDS times (6)
+# at each thread count:
 #
 #   off       no recording
 #   work      the dissipated energy summed every step (recording turns it on)
@@ -48,9 +49,13 @@ run() { # WAY THREADS -> median seconds
 }
 log="$dir/runs.txt"
 : >"$log"
+ways=(off work frames recorded)
 for ((round = 0; round < rounds; round++)); do
     for t in "${threads[@]}"; do
-        for way in off work frames recorded; do
+        # Each round starts one way further on, so that no way always runs
+        # first (or always right after a file was written).
+        for ((i = 0; i < 4; i++)); do
+            way=${ways[(round + i) % 4]}
             echo "$round $t $way $(run "$way" "$t")" >>"$log"
         done
     done

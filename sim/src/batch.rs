@@ -112,12 +112,17 @@ impl Lanes {
 /// δ = r_i + r_j − |x_i − x_j|, F_n = f_el(δ) + β_n·δ̇ (clamped at zero when
 /// asked), ξ ← ξ + v_t·dt, F_t = −κ_t·ξ capped at μ·|F_n|. Lanes that do not
 /// touch get zero force and a forgotten spring (with WORK, its energy in
-/// `friction_work`). The work is added to `out`'s lanes, not stored.
+/// `friction_work`). The work is added to `out`'s lanes, not stored; the
+/// damping work without its factor dt, which [`for_each_batch`] applies to
+/// the sum.
 /// Every lane is computed, the unused lanes of a partial batch on the
 /// no-contact pair [`Lanes::gather`] leaves there (zero force, zero work):
 /// a loop of fixed length is vectorized whole, with WORK too, where a loop
 /// over the filled lanes only fell back to scalar code with WORK (2.7× the
 /// force time).
+/// On a lane without contact, δ̇ and f_el are set to zero, which makes F_n,
+/// then F_t, every force and torque and the damping work zero (of either
+/// sign) without a select per output.
 #[inline(always)]
 pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
@@ -129,6 +134,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     let beta = params.normal_damping;
     let mu = params.friction;
     let kt = params.tangential_stiffness;
+    let half_kt = 0.5 * kt;
     let clamp = params.clamp_attractive;
     for k in 0..BATCH {
         let (dx, dy) = (lanes.dx[k], lanes.dy[k]);
@@ -145,15 +151,17 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         let ai = ri - 0.5 * overlap;
         let aj = rj - 0.5 * overlap;
         let (dvx, dvy) = (lanes.dvx[k], lanes.dvy[k]);
-        let approach = -(dvx * nx + dvy * ny);
-        let elastic = law.force(overlap);
+        let approach = if contact { -(dvx * nx + dvy * ny) } else { 0.0 };
+        // f_el(0) is not exactly zero for every law (wca).
+        let elastic = if contact { law.force(overlap) } else { 0.0 };
         let damped = elastic + beta * approach;
         let normal = if clamp & (damped < 0.0) { 0.0 } else { damped };
-        let old = lanes.xi[k];
         let mut tangential = 0.0;
         if FRICTION {
+            let old = lanes.xi[k];
             let vt = dvy * nx - dvx * ny - (ai * lanes.wi[k] + aj * lanes.wj[k]);
-            let trial = old + vt * dt;
+            let slip = vt * dt;
+            let trial = old + slip;
             let cap = mu * normal.abs();
             let sticking = -kt * trial;
             let sliding = sticking.abs() > cap;
@@ -162,26 +170,20 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
             let spring = if sliding { sign * cap / kt } else { trial };
             lanes.xi[k] = if contact { spring } else { 0.0 };
             if WORK {
-                let slide = -(tangential * vt * dt + 0.5 * kt * (spring * spring - old * old));
-                let opened = 0.5 * kt * old * old;
-                out.friction_work[k] += if contact {
-                    if sliding { slide } else { 0.0 }
-                } else {
-                    opened
-                };
+                // Sliding: ½κ_t·ξ_old² − ½κ_t·ξ² − F_t·v_t·dt, where
+                // ½κ_t·ξ² = −½F_t·ξ; without contact F_t is zero and this
+                // is the forgotten spring's ½κ_t·ξ_old²; sticking: zero.
+                let work = half_kt * old * old + tangential * (0.5 * spring - slip);
+                out.friction_work[k] += if contact & !sliding { 0.0 } else { work };
             }
         }
         if WORK {
-            out.damping_work[k] += if contact {
-                (normal - elastic) * approach * dt
-            } else {
-                0.0
-            };
+            out.damping_work[k] += (normal - elastic) * approach;
         }
-        out.fx[k] = if contact { normal * nx - tangential * ny } else { 0.0 };
-        out.fy[k] = if contact { normal * ny + tangential * nx } else { 0.0 };
-        out.torque_i[k] = if contact { -ai * tangential } else { 0.0 };
-        out.torque_j[k] = if contact { -aj * tangential } else { 0.0 };
+        out.fx[k] = normal * nx - tangential * ny;
+        out.fy[k] = normal * ny + tangential * nx;
+        out.torque_i[k] = -ai * tangential;
+        out.torque_j[k] = -aj * tangential;
     }
 }
 
@@ -233,6 +235,7 @@ where
             totals.work.normal_damping += d;
             totals.work.friction += f;
         }
+        totals.work.normal_damping *= dt;
     }
     totals
 }
