@@ -151,11 +151,13 @@ fn main() -> anyhow::Result<()> {
     if w.dissipated.normal_damping != 0.0 || w.dissipated.friction != 0.0 {
         let d = &w.dissipated;
         println!(
-            "dissipated: damping {:e} ({:016x}), friction {:e} ({:016x})",
+            "dissipated: damping {:e} ({:016x}), friction {:e} ({:016x}), drag {:e} ({:016x})",
             d.normal_damping,
             d.normal_damping.to_bits(),
             d.friction,
-            d.friction.to_bits()
+            d.friction.to_bits(),
+            d.drag,
+            d.drag.to_bits()
         );
     }
     println!("checksum {checksum:016x}");

@@ -65,6 +65,9 @@ pub struct FirstKick {
     pub half_dt_over_inertia: Vec<f64>,
     /// 1 − α_g,r·dt/(2J)
     pub rot_drag_before: Vec<f64>,
+    /// α_g·dt and α_g,r·dt (see [`Coefficients::drag_dt`])
+    pub drag_dt: Vec<f64>,
+    pub rot_drag_dt: Vec<f64>,
 }
 
 impl FirstKick {
@@ -75,6 +78,8 @@ impl FirstKick {
             drag_before: field(|c| c.drag_before),
             half_dt_over_inertia: field(|c| c.half_dt_over_inertia),
             rot_drag_before: field(|c| c.rot_drag_before),
+            drag_dt: field(|c| c.drag_dt),
+            rot_drag_dt: field(|c| c.rot_drag_dt),
         }
     }
 }

@@ -53,8 +53,6 @@ struct GrainTotals {
     /// max |V|² and max (|ω|·reach)²
     max_speed_squared: f64,
     max_spin_squared: f64,
-    /// Energy drag dissipated in the step (with WORK).
-    drag_work: f64,
     check: ContactTotals,
 }
 
@@ -72,7 +70,6 @@ impl GrainTotals {
             kinetic_rotation: self.kinetic_rotation + o.kinetic_rotation,
             max_speed_squared: self.max_speed_squared.max(o.max_speed_squared),
             max_spin_squared: self.max_spin_squared.max(o.max_spin_squared),
-            drag_work: self.drag_work + o.drag_work,
             check: self.check.merge(o.check),
         }
     }
@@ -333,7 +330,7 @@ impl World {
         law: L,
     ) -> Result<(), NumericalFailure> {
         let t0 = Instant::now();
-        let mut moved = self.kick_drift::<DRAG>();
+        let (mut moved, drag_work) = self.kick_drift::<DRAG, WORK>();
         if self.rod_path {
             moved = self.derive_discs();
         }
@@ -348,7 +345,7 @@ impl World {
             let d = &mut self.dissipated;
             d.normal_damping += totals.check.work.normal_damping;
             d.friction += totals.check.work.friction;
-            d.drag += totals.drag_work;
+            d.drag += drag_work;
         }
         let t3 = Instant::now();
         self.times.integration += t1 - t0;
@@ -392,7 +389,7 @@ impl World {
     /// grains also refresh the packed disc state the pair loop reads, and
     /// the pass returns the largest squared displacement of a disc since
     /// the list's build (rods: see [`Self::derive_discs`]).
-    fn kick_drift<const DRAG: bool>(&mut self) -> f64 {
+    fn kick_drift<const DRAG: bool, const WORK: bool>(&mut self) -> (f64, f64) {
         let dt = self.settings.dt;
         let pack = !self.rod_path;
         let g = &mut self.grains;
@@ -409,7 +406,8 @@ impl World {
         let kick = &self.first_kick;
         let (ref_x, ref_y) = self.list.reference_positions();
         let measure = pack && ref_x.len() == n;
-        let mut moved = [0.0; 64];
+        // Per chunk: (largest displacement², energy drag dissipated).
+        let mut moved = [(0.0, 0.0); 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
         for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r, _| {
             // SAFETY: chunks are disjoint ranges of 0..n.
@@ -450,6 +448,12 @@ impl World {
                 y[k] += dt * vy[k];
                 th[k] += dt * w[k];
             }
+            let drag_work = if DRAG && WORK {
+                let (ddt, rdt) = (&kick.drag_dt[r.clone()][..len], &kick.rot_drag_dt[r.clone()][..len]);
+                drag_work_lanes(vx, vy, w, ddt, rdt)
+            } else {
+                0.0
+            };
             if pack {
                 // SAFETY: as above (grain i is disc i here).
                 let state = unsafe { sstate.range(r.clone()) };
@@ -465,13 +469,14 @@ impl World {
                     };
                 }
             }
-            if measure {
+            let displacement = if measure {
                 max_displacement_squared(x, y, &ref_x[r.clone()], &ref_y[r])
             } else {
                 f64::INFINITY
-            }
+            };
+            (displacement, drag_work)
         });
-        moved.iter().copied().fold(0.0, f64::max)
+        moved.iter().fold((0.0, 0.0), |(m, d), &(a, b)| (f64::max(m, a), d + b))
     }
 
     /// The packed disc state from the grains' current state (derived for rods).
@@ -695,7 +700,7 @@ impl World {
                     fy[k] += mass[k] * gy;
                     if KICK {
                         let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                        finish_grain::<DRAG, WORK>(
+                        finish_grain::<DRAG>(
                             &coeffs[k],
                             (fx[k], fy[k], tq[k]),
                             v,
@@ -792,7 +797,7 @@ impl World {
                     tq[k] = st;
                     if KICK {
                         let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                        finish_grain::<DRAG, WORK>(
+                        finish_grain::<DRAG>(
                             &coeffs[gi],
                             (fx[k], fy[k], tq[k]),
                             v,
@@ -1031,19 +1036,48 @@ pub(crate) fn centre_distance(x: &[f64], y: &[f64], i: usize, j: usize) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
+/// Σ α_g·|V½|²·dt + α_g,r·ω½²·dt over a chunk of grains at their half-step
+/// velocities: the energy drag dissipates in the step. Summed in
+/// [`DRAG_LANES`] lanes (grain k into lane k mod DRAG_LANES), the lanes then
+/// added in order: independent sums the vector unit adds at once, in a
+/// fixed order.
+#[inline(always)]
+fn drag_work_lanes(vx: &[f64], vy: &[f64], w: &[f64], drag_dt: &[f64], rot_drag_dt: &[f64]) -> f64 {
+    let mut lanes = [0.0; DRAG_LANES];
+    let add = |lane: &mut f64, (vx, vy, w, a, ar): (f64, f64, f64, f64, f64)| {
+        *lane += a * (vx * vx + vy * vy) + ar * w * w;
+    };
+    let whole = vx.len() - vx.len() % DRAG_LANES;
+    let (vxc, vyc, wc) = (
+        vx.chunks_exact(DRAG_LANES),
+        vy.chunks_exact(DRAG_LANES),
+        w.chunks_exact(DRAG_LANES),
+    );
+    let (ac, arc) = (drag_dt.chunks_exact(DRAG_LANES), rot_drag_dt.chunks_exact(DRAG_LANES));
+    for ((((vx, vy), w), a), ar) in vxc.zip(vyc).zip(wc).zip(ac).zip(arc) {
+        for l in 0..DRAG_LANES {
+            add(&mut lanes[l], (vx[l], vy[l], w[l], a[l], ar[l]));
+        }
+    }
+    for k in whole..vx.len() {
+        add(&mut lanes[k - whole], (vx[k], vy[k], w[k], drag_dt[k], rot_drag_dt[k]));
+    }
+    lanes.iter().fold(0.0, |s, l| s + l)
+}
+
+/// Lanes of [`drag_work_lanes`].
+const DRAG_LANES: usize = 4;
+
 /// Second kick of one grain under its force and torque (fx, fy, τ), then
 /// its kinetic energy and speeds into `t`; `body` is (M, J, reach).
 #[inline(always)]
-fn finish_grain<const DRAG: bool, const WORK: bool>(
+fn finish_grain<const DRAG: bool>(
     c: &Coefficients,
     (fx, fy, torque): (f64, f64, f64),
     (vx, vy, w): (&mut f64, &mut f64, &mut f64),
     (mass, inertia, reach): (f64, f64, f64),
     t: &mut GrainTotals,
 ) {
-    if DRAG && WORK {
-        t.drag_work += c.drag_dt * (*vx * *vx + *vy * *vy) + c.rot_drag_dt * *w * *w;
-    }
     *vx = second_kick::<DRAG>(*vx, fx, c.half_dt_over_mass, c.drag_after);
     *vy = second_kick::<DRAG>(*vy, fy, c.half_dt_over_mass, c.drag_after);
     *w = second_kick::<DRAG>(*w, torque, c.half_dt_over_inertia, c.rot_drag_after);
