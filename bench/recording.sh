@@ -15,6 +15,9 @@
 # way the median run time and its ratio to `off` in the same round (the
 # median of those ratios): a neighbouring tenant slows this machine by up to
 # half within minutes, and a ratio within one round cancels most of that.
+# Also reported: the fastest repeat of each way over all rounds and its
+# ratio to the fastest `off` (the tenant only ever slows a run down, so the
+# fastest repeats are the least disturbed).
 # Target (issue 4): recorded/off at most 1.10.
 #
 #   bash bench/recording.sh [THREADS…]           (default threads 1 2)
@@ -37,7 +40,7 @@ if [ ! -s "$prep" ]; then
     [ -s "$prep" ] || { echo "recording: could not record the preparation $prep" >&2; exit 1; }
 fi
 read -r -a sets <<<"${RECORDING_SET:-}"
-run() { # WAY THREADS -> median seconds
+run() { # WAY THREADS -> "median fastest" seconds
     local env=()
     case $1 in
         work) env=(STEP_RATE_WORK=on) ;;
@@ -45,7 +48,7 @@ run() { # WAY THREADS -> median seconds
         recorded) env=(STEP_RATE_RECORD="$dir/recorded.h5") ;;
     esac
     env "${env[@]}" "$exe" "$scene" "$prep" "$steps" "$2" "$repeats" "${sets[@]}" |
-        sed -nE 's/.*median ([0-9.]+) s = .*/\1/p'
+        sed -nE 's/.*median ([0-9.]+) s = .*runs ([0-9.]+)\.\..*/\1 \2/p'
 }
 log="$dir/runs.txt"
 : >"$log"
@@ -60,7 +63,8 @@ for ((round = 0; round < rounds; round++)); do
         done
     done
 done
-awk '{ s[$1, $2, $3] = $4; ways[$3] = 1; th[$2] = 1; n = ($1 + 1 > n) ? $1 + 1 : n }
+awk '{ s[$1, $2, $3] = $4; ways[$3] = 1; th[$2] = 1; n = ($1 + 1 > n) ? $1 + 1 : n
+        if (!(($2, $3) in f) || $5 < f[$2, $3]) f[$2, $3] = $5 }
     function median(v, m,    i, j, x) {
         for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (v[j] < v[i]) { x = v[i]; v[i] = v[j]; v[j] = x }
         return (m % 2) ? v[(m + 1) / 2] : (v[m / 2] + v[m / 2 + 1]) / 2
@@ -70,6 +74,7 @@ awk '{ s[$1, $2, $3] = $4; ways[$3] = 1; th[$2] = 1; n = ($1 + 1 > n) ? $1 + 1 :
         for (t in th) for (w = 1; w <= 4; w++) {
             way = order[w]; delete a; delete r
             for (k = 0; k < n; k++) { a[k + 1] = s[k, t, way]; r[k + 1] = s[k, t, way] / s[k, t, "off"] }
-            printf "%s thread(s), %-8s median %.3f s, ratio to off %.3f (%d rounds)\n", t, way, median(a, n), median(r, n), n
+            printf "%s thread(s), %-8s median %.3f s, ratio to off %.3f (%d rounds); fastest repeat %.3f s, ratio %.3f\n",
+                t, way, median(a, n), median(r, n), n, f[t, way], f[t, way] / f[t, "off"]
         }
     }' "$log" | sort -s -k1,1n

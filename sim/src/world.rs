@@ -458,16 +458,7 @@ impl World {
                 // SAFETY: as above (grain i is disc i here).
                 let state = unsafe { sstate.range(r.clone()) };
                 let (state, radius) = (&mut state[..len], &radius[r.clone()][..len]);
-                for k in 0..len {
-                    state[k] = DiscState {
-                        x: x[k],
-                        y: y[k],
-                        vx: vx[k],
-                        vy: vy[k],
-                        omega: w[k],
-                        radius: radius[k],
-                    };
-                }
+                pack_states(state, (x, y), (vx, vy, w), radius);
             }
             let displacement = if measure {
                 max_displacement_squared(x, y, &ref_x[r.clone()], &ref_y[r])
@@ -1034,6 +1025,84 @@ impl World {
 pub(crate) fn centre_distance(x: &[f64], y: &[f64], i: usize, j: usize) -> f64 {
     let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
     (dx * dx + dy * dy).sqrt()
+}
+
+/// The packed states of a chunk of discs from the arrays of their grains
+/// (grain i is disc i). A plain loop over the discs is vectorized into
+/// scatter stores, one per field, which took half the time of the
+/// kick-drift pass; with AVX2, four discs are transposed in registers and
+/// each disc's state is written as two stores.
+#[inline(always)]
+fn pack_states(
+    state: &mut [DiscState],
+    (x, y): (&[f64], &[f64]),
+    (vx, vy, w): (&[f64], &[f64], &[f64]),
+    radius: &[f64],
+) {
+    let len = state.len();
+    let (x, y, vx, vy, w, radius) = (&x[..len], &y[..len], &vx[..len], &vy[..len], &w[..len], &radius[..len]);
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    let start = {
+        let whole = len - len % 4;
+        for k in (0..whole).step_by(4) {
+            // SAFETY: k + 4 ≤ len for every slice (all cut to len above).
+            unsafe {
+                pack_four_avx2(
+                    &mut state[k..k + 4],
+                    [&x[k..], &y[k..], &vx[k..], &vy[k..], &w[k..], &radius[k..]],
+                )
+            };
+        }
+        whole
+    };
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    let start = 0;
+    for k in start..len {
+        state[k] = DiscState {
+            x: x[k],
+            y: y[k],
+            vx: vx[k],
+            vy: vy[k],
+            omega: w[k],
+            radius: radius[k],
+        };
+    }
+}
+
+/// Four disc states from four values of each field (x, y, vx, vy, ω, r):
+/// (x, y, vx, vy) of each disc as one 32-byte store, (ω, r) as one 16-byte
+/// store. Each field slice holds at least four values.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+unsafe fn pack_four_avx2(states: &mut [DiscState], fields: [&[f64]; 6]) {
+    use std::arch::x86_64::*;
+    debug_assert!(states.len() == 4 && fields.iter().all(|f| f.len() >= 4));
+    // SAFETY: four values are read from each field and four states written;
+    // a DiscState is 64-byte aligned, so the stores below are aligned.
+    unsafe {
+        let [x, y, vx, vy, w, r] = fields.map(|f| _mm256_loadu_pd(f.as_ptr()));
+        let (xy02, xy13) = (_mm256_unpacklo_pd(x, y), _mm256_unpackhi_pd(x, y));
+        let (v02, v13) = (_mm256_unpacklo_pd(vx, vy), _mm256_unpackhi_pd(vx, vy));
+        let (wr02, wr13) = (_mm256_unpacklo_pd(w, r), _mm256_unpackhi_pd(w, r));
+        let p = states.as_mut_ptr() as *mut f64;
+        let stride = std::mem::size_of::<DiscState>() / std::mem::size_of::<f64>();
+        let head = [
+            _mm256_permute2f128_pd(xy02, v02, 0x20),
+            _mm256_permute2f128_pd(xy13, v13, 0x20),
+            _mm256_permute2f128_pd(xy02, v02, 0x31),
+            _mm256_permute2f128_pd(xy13, v13, 0x31),
+        ];
+        let tail = [
+            _mm256_castpd256_pd128(wr02),
+            _mm256_castpd256_pd128(wr13),
+            _mm256_extractf128_pd(wr02, 1),
+            _mm256_extractf128_pd(wr13, 1),
+        ];
+        for l in 0..4 {
+            _mm256_store_pd(p.add(l * stride), head[l]);
+            _mm_store_pd(p.add(l * stride + 4), tail[l]);
+        }
+    }
 }
 
 /// Σ α_g·|V½|²·dt + α_g,r·ω½²·dt over a chunk of grains at their half-step
