@@ -50,13 +50,13 @@ impl Coefficients {
     }
 }
 
-/// The first kick's coefficients of every grain as separate arrays
-/// (structure of arrays), so that the kick–drift loop reads them with
-/// contiguous vector loads: from the array of [`Coefficients`] (64 bytes a
+/// The kicks' coefficients of every grain as separate arrays (structure
+/// of arrays), so that the kick loops read them with contiguous vector
+/// loads: from the array of [`Coefficients`] (64 bytes a
 /// grain) the compiler gathers them with strided loads, which cost the
 /// drag-free loop 1.6× the time of the loop with drag.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct FirstKick {
+pub struct KickArrays {
     /// dt/(2M)
     pub half_dt_over_mass: Vec<f64>,
     /// 1 − α_g·dt/(2M)
@@ -65,19 +65,24 @@ pub struct FirstKick {
     pub half_dt_over_inertia: Vec<f64>,
     /// 1 − α_g,r·dt/(2J)
     pub rot_drag_before: Vec<f64>,
+    /// 1 / (1 + α_g·dt/(2M)) and 1 / (1 + α_g,r·dt/(2J)), for the second kick
+    pub drag_after: Vec<f64>,
+    pub rot_drag_after: Vec<f64>,
     /// α_g·dt and α_g,r·dt (see [`Coefficients::drag_dt`])
     pub drag_dt: Vec<f64>,
     pub rot_drag_dt: Vec<f64>,
 }
 
-impl FirstKick {
+impl KickArrays {
     pub fn new(coefficients: &[Coefficients]) -> Self {
         let field = |f: fn(&Coefficients) -> f64| coefficients.iter().map(f).collect();
-        FirstKick {
+        KickArrays {
             half_dt_over_mass: field(|c| c.half_dt_over_mass),
             drag_before: field(|c| c.drag_before),
             half_dt_over_inertia: field(|c| c.half_dt_over_inertia),
             rot_drag_before: field(|c| c.rot_drag_before),
+            drag_after: field(|c| c.drag_after),
+            rot_drag_after: field(|c| c.rot_drag_after),
             drag_dt: field(|c| c.drag_dt),
             rot_drag_dt: field(|c| c.rot_drag_dt),
         }

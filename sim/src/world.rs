@@ -12,7 +12,7 @@ use crate::forces::{
     BoundaryScratch, ContactTotals, DiscState, NearWall, PendingSum, block_pass, boundary_pass, disc_forces, near_walls,
 };
 use crate::grains::{self, Discs, GrainSpec, Grains};
-use crate::integrator::{Coefficients, FirstKick, first_kick, second_kick};
+use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::par::{Shared, Shares, chunk_count, for_each_share};
@@ -57,6 +57,13 @@ struct GrainTotals {
 }
 
 impl GrainTotals {
+    /// Adds a chunk's [`kinetic_sums`].
+    fn add_kinetic(&mut self, [kt, kr, v2, spin2]: [f64; 4]) {
+        self.kinetic_translation += kt;
+        self.kinetic_rotation += kr;
+        self.max_speed_squared = self.max_speed_squared.max(v2);
+        self.max_spin_squared = self.max_spin_squared.max(spin2);
+    }
     fn summary(&self) -> StepSummary {
         StepSummary {
             kinetic_translation: self.kinetic_translation,
@@ -140,7 +147,7 @@ pub struct World {
     settings: WorldSettings,
     coefficients: Vec<Coefficients>,
     /// The first kick's share of `coefficients`, as arrays.
-    first_kick: FirstKick,
+    kick: KickArrays,
     pub(crate) list: NeighbourList,
     /// Each thread's scratch for the pairs reaching into its share.
     boundary: Vec<BoundaryScratch>,
@@ -175,7 +182,7 @@ impl World {
         let n_discs = discs.len();
         let mut world = World {
             coefficients: Vec::new(),
-            first_kick: FirstKick::default(),
+            kick: KickArrays::default(),
             list: NeighbourList::new(settings.skin),
             boundary: vec![BoundaryScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
             state: vec![DiscState::default(); n_discs],
@@ -250,7 +257,7 @@ impl World {
         self.coefficients = (0..g.len())
             .map(|i| Coefficients::new(g.mass[i], g.inertia[i], g.drag[i], g.rotational_drag[i], dt))
             .collect();
-        self.first_kick = FirstKick::new(&self.coefficients);
+        self.kick = KickArrays::new(&self.coefficients);
     }
 
     /// Deactivates the wall called `name`; it exerts no force from the next
@@ -403,7 +410,7 @@ impl World {
         let sstate = Shared::new(&mut self.state);
         let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
         let radius = &self.discs.radius;
-        let kick = &self.first_kick;
+        let kick = &self.kick;
         let (ref_x, ref_y) = self.list.reference_positions();
         let measure = pack && ref_x.len() == n;
         // Per chunk: (largest displacement², energy drag dissipated).
@@ -637,7 +644,7 @@ impl World {
         );
         let swall = Shared::new(&mut self.wall_xi);
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
-        let coeffs = &self.coefficients;
+        let kick = &self.kick;
         let spending = Shared::new(&mut self.pending);
         for_each_share(
             &mut self.grain_shares,
@@ -672,11 +679,10 @@ impl World {
                     ..GrainTotals::default()
                 };
                 let len = r.len();
-                let (mass, inertia, reach, coeffs) = (
+                let (mass, inertia, reach) = (
                     &mass[r.clone()][..len],
                     &inertia[r.clone()][..len],
                     &reach[r.clone()][..len],
-                    &coeffs[r][..len],
                 );
                 let (fx, fy, tq, vx, vy, w) = (
                     &mut fx[..len],
@@ -686,19 +692,27 @@ impl World {
                     &mut vy[..len],
                     &mut w[..len],
                 );
+                let (hm, da) = (
+                    &kick.half_dt_over_mass[r.clone()][..len],
+                    &kick.drag_after[r.clone()][..len],
+                );
+                let (hi, ra) = (
+                    &kick.half_dt_over_inertia[r.clone()][..len],
+                    &kick.rot_drag_after[r][..len],
+                );
+                // Gravity and the second kick (a vectorized loop), then the
+                // kinetic sums.
                 for k in 0..len {
                     fx[k] += mass[k] * gx;
                     fy[k] += mass[k] * gy;
                     if KICK {
-                        let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                        finish_grain::<DRAG>(
-                            &coeffs[k],
-                            (fx[k], fy[k], tq[k]),
-                            v,
-                            (mass[k], inertia[k], reach[k]),
-                            &mut t,
-                        );
+                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], hm[k], da[k]);
+                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm[k], da[k]);
+                        w[k] = second_kick::<DRAG>(w[k], tq[k], hi[k], ra[k]);
                     }
+                }
+                if KICK {
+                    t.add_kinetic(kinetic_sums((mass, inertia, reach), (vx, vy, w)));
                 }
                 t
             },
@@ -773,7 +787,7 @@ impl World {
                     )
                 };
                 let mut t = GrainTotals::default();
-                for (k, gi) in r.enumerate() {
+                for (k, gi) in r.clone().enumerate() {
                     let (s, c) = theta[gi].sin_cos();
                     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
                     for disc in first[gi] as usize..first[gi + 1] as usize {
@@ -787,15 +801,15 @@ impl World {
                     fy[k] = sy + mass[gi] * gy;
                     tq[k] = st;
                     if KICK {
-                        let v = (&mut vx[k], &mut vy[k], &mut w[k]);
-                        finish_grain::<DRAG>(
-                            &coeffs[gi],
-                            (fx[k], fy[k], tq[k]),
-                            v,
-                            (mass[gi], inertia[gi], reach[gi]),
-                            &mut t,
-                        );
+                        let c = &coeffs[gi];
+                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], c.half_dt_over_mass, c.drag_after);
+                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], c.half_dt_over_mass, c.drag_after);
+                        w[k] = second_kick::<DRAG>(w[k], tq[k], c.half_dt_over_inertia, c.rot_drag_after);
                     }
+                }
+                if KICK {
+                    let body = (&mass[r.clone()], &inertia[r.clone()], &reach[r.clone()]);
+                    t.add_kinetic(kinetic_sums(body, (vx, vy, w)));
                 }
                 t
             },
@@ -814,17 +828,7 @@ impl World {
     pub fn measure_kinetic(&self) -> StepSummary {
         let g = &self.grains;
         let mut t = GrainTotals::default();
-        for i in 0..g.len() {
-            accumulate_kinetic(
-                &mut t,
-                g.mass[i],
-                g.inertia[i],
-                g.reach[i],
-                g.vx[i],
-                g.vy[i],
-                g.omega[i],
-            );
-        }
+        t.add_kinetic(kinetic_sums((&g.mass, &g.inertia, &g.reach), (&g.vx, &g.vy, &g.omega)));
         t.summary()
     }
 
@@ -1137,27 +1141,20 @@ fn drag_work_lanes(vx: &[f64], vy: &[f64], w: &[f64], drag_dt: &[f64], rot_drag_
 /// Lanes of [`drag_work_lanes`].
 const DRAG_LANES: usize = 4;
 
-/// Second kick of one grain under its force and torque (fx, fy, τ), then
-/// its kinetic energy and speeds into `t`; `body` is (M, J, reach).
+/// Σ ½·M·|V|², Σ ½·J·ω², max |V|² and max (|ω|·reach)² over grains
+/// (M, J, reach) at velocities (vx, vy, ω), summed in grain order. (Four
+/// lane-wise sums were tried: no faster, measured, and other bits.)
 #[inline(always)]
-fn finish_grain<const DRAG: bool>(
-    c: &Coefficients,
-    (fx, fy, torque): (f64, f64, f64),
-    (vx, vy, w): (&mut f64, &mut f64, &mut f64),
-    (mass, inertia, reach): (f64, f64, f64),
-    t: &mut GrainTotals,
-) {
-    *vx = second_kick::<DRAG>(*vx, fx, c.half_dt_over_mass, c.drag_after);
-    *vy = second_kick::<DRAG>(*vy, fy, c.half_dt_over_mass, c.drag_after);
-    *w = second_kick::<DRAG>(*w, torque, c.half_dt_over_inertia, c.rot_drag_after);
-    accumulate_kinetic(t, mass, inertia, reach, *vx, *vy, *w);
-}
-
-#[inline(always)]
-fn accumulate_kinetic(t: &mut GrainTotals, mass: f64, inertia: f64, reach: f64, vx: f64, vy: f64, w: f64) {
-    let v2 = vx * vx + vy * vy;
-    t.kinetic_translation += 0.5 * mass * v2;
-    t.kinetic_rotation += 0.5 * inertia * w * w;
-    t.max_speed_squared = t.max_speed_squared.max(v2);
-    t.max_spin_squared = t.max_spin_squared.max(w * w * reach * reach);
+fn kinetic_sums((mass, inertia, reach): (&[f64], &[f64], &[f64]), (vx, vy, w): (&[f64], &[f64], &[f64])) -> [f64; 4] {
+    let len = vx.len();
+    let (mass, inertia, reach, vy, w) = (&mass[..len], &inertia[..len], &reach[..len], &vy[..len], &w[..len]);
+    let (mut kt, mut kr, mut v2max, mut spin2max) = (0.0, 0.0, 0.0f64, 0.0f64);
+    for k in 0..len {
+        let v2 = vx[k] * vx[k] + vy[k] * vy[k];
+        kt += 0.5 * mass[k] * v2;
+        kr += 0.5 * inertia[k] * w[k] * w[k];
+        v2max = v2max.max(v2);
+        spin2max = spin2max.max(w[k] * w[k] * reach[k] * reach[k]);
+    }
+    [kt, kr, v2max, spin2max]
 }
