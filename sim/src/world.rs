@@ -4,6 +4,7 @@
 //! needed → pair forces → gather per disc with walls and gravity → second
 //! kick, with kinetic energy and failure checks.
 
+use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use crate::contact::ContactParams;
@@ -15,7 +16,7 @@ use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
-use crate::par::{Shared, Shares, chunk_count, for_each_share};
+use crate::par::{Share, Shared, Shares, chunk_count, for_each_share};
 use crate::team::MAX_THREADS;
 use crate::walls::{MAX_WALLS, Wall};
 
@@ -156,6 +157,8 @@ pub struct World {
     /// Per-disc sums of the force pass (see [`block_pass`]).
     pending: Vec<PendingSum>,
     pair_checks: Vec<ContactTotals>,
+    /// Per block of single-disc grains: its pairs' checks and its grains' sums.
+    block_totals: Vec<(ContactTotals, GrainTotals)>,
     disc_checks: Vec<ContactTotals>,
     grain_totals: Vec<GrainTotals>,
     /// True when discs are derived from grains (some N_l > 1, or forced).
@@ -188,6 +191,7 @@ impl World {
             state: vec![DiscState::default(); n_discs],
             pending: vec![PendingSum::default(); n_discs],
             pair_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISCS_PER_BLOCK)],
+            block_totals: vec![Default::default(); chunk_count(n_discs, DISCS_PER_BLOCK)],
             disc_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
@@ -560,42 +564,25 @@ impl World {
         if self.list.builds == 0 {
             self.rebuild_list(FRICTION);
         }
+        if !self.rod_path {
+            return self.pairs_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(law);
+        }
         let dt = self.settings.dt;
         let params = self.settings.contact;
         let n_discs = self.state.len();
         let state = &self.state[..];
-        let shares = if self.rod_path {
-            &mut self.disc_shares
-        } else {
-            &mut self.grain_shares
-        };
-        let (sxi_next, spending, sscratch) = (
+        let sums = (
             Shared::new(&mut self.list.xi_next),
             Shared::new(&mut self.pending),
             Shared::new(&mut self.boundary),
         );
         let list = &self.list;
         for_each_share(
-            shares,
+            &mut self.disc_shares,
             n_discs,
             DISCS_PER_BLOCK,
             &mut self.pair_checks,
-            |discs, share| {
-                let (k, share) = (share.index, share.items.clone());
-                let pairs = list.pairs_of(discs.clone());
-                // SAFETY: the blocks of a share run in order on one thread, each
-                // taking the sums from its first disc to the share's end (so two
-                // live ranges never overlap); shares, the blocks' pair ranges and
-                // the threads' scratch are disjoint.
-                let pending = unsafe { spending.range(discs.start..share.end) };
-                if k > 0 && discs.start == share.start {
-                    let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
-                    boundary_pass::<L, FRICTION, WORK>(&law, &params, dt, state, list, share, scratch, pending);
-                }
-                let xi_next = unsafe { sxi_next.range(pairs.clone()) };
-                let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
-                block_pass::<L, FRICTION, WORK>(&law, &params, dt, state, pairs, discs.start, pending)
-            },
+            |discs, share| pair_block::<L, FRICTION, WORK>(&law, &params, dt, (state, list), &sums, discs, share),
         );
         if FRICTION {
             self.list.advance_springs();
@@ -604,19 +591,19 @@ impl World {
             .pair_checks
             .iter()
             .fold(ContactTotals::default(), |a, b| a.merge(*b));
-        let mut totals = if self.rod_path {
-            self.gather_discs::<L, FRICTION, WORK>(law);
-            self.reduce_and_kick::<DRAG, KICK, WORK>()
-        } else {
-            self.gather_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(law)
-        };
+        self.gather_discs::<L, FRICTION, WORK>(law);
+        let mut totals = self.reduce_and_kick::<DRAG, KICK, WORK>();
         totals.check = totals.check.merge(pair_check);
         totals
     }
 
-    /// Single-disc grains: pair sums (pending from the force pass), walls,
-    /// gravity and second kick in one pass.
-    fn gather_and_kick_single<
+    /// Single-disc grains, one pass: per block of discs its pairs (see
+    /// [`pair_block`]), then, every pair of the block's discs being summed
+    /// (pairs (i, j > i) are taken by i's block, and those from an earlier
+    /// share come first), its walls, gravity and second kick. One pass
+    /// instead of two: a team pass and its wait fewer per step, and the
+    /// block's sums still in cache.
+    fn pairs_and_kick_single<
         L: ElasticLaw,
         const FRICTION: bool,
         const DRAG: bool,
@@ -629,7 +616,14 @@ impl World {
         let dt = self.settings.dt;
         let params = self.settings.contact;
         let [gx, gy] = self.settings.gravity;
-        let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
+        let state = &self.state[..];
+        let walls = (&self.walls[..], &self.near_walls[..], state);
+        let sums = (
+            Shared::new(&mut self.list.xi_next),
+            Shared::new(&mut self.pending),
+            Shared::new(&mut self.boundary),
+        );
+        let list = &self.list;
         let g = &mut self.grains;
         let n = g.len();
         let (sfx, sfy, stq) = (
@@ -645,14 +639,17 @@ impl World {
         let swall = Shared::new(&mut self.wall_xi);
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
         let kick = &self.kick;
-        let spending = Shared::new(&mut self.pending);
+        let spending = &sums.1;
         for_each_share(
             &mut self.grain_shares,
             n,
             GRAIN_CHUNK,
-            &mut self.grain_totals,
-            |r, _| {
-                // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here).
+            &mut self.block_totals,
+            |r, share| {
+                let pair_check =
+                    pair_block::<L, FRICTION, WORK>(&law, &params, dt, (state, list), &sums, r.clone(), share);
+                // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here),
+                // and the block pass's sums are no longer borrowed.
                 let (fx, fy, tq, vx, vy, w, wall_xi, pending) = unsafe {
                     (
                         sfx.range(r.clone()),
@@ -714,12 +711,18 @@ impl World {
                 if KICK {
                     t.add_kinetic(kinetic_sums((mass, inertia, reach), (vx, vy, w)));
                 }
-                t
+                (pair_check, t)
             },
         );
-        self.grain_totals
-            .iter()
-            .fold(GrainTotals::default(), |a, b| a.merge(*b))
+        if FRICTION {
+            self.list.advance_springs();
+        }
+        // The checks and sums in block order, as two passes summed them.
+        let blocks = &self.block_totals;
+        let pair_check = blocks.iter().fold(ContactTotals::default(), |a, b| a.merge(b.0));
+        let mut totals = blocks.iter().fold(GrainTotals::default(), |a, b| a.merge(b.1));
+        totals.check = totals.check.merge(pair_check);
+        totals
     }
 
     /// Rods: per-disc pair sums (pending from the force pass) and walls into the disc force arrays.
@@ -1029,6 +1032,37 @@ impl World {
 pub(crate) fn centre_distance(x: &[f64], y: &[f64], i: usize, j: usize) -> f64 {
     let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
     (dx * dx + dy * dy).sqrt()
+}
+
+/// The pair pass of block `discs` of thread share `share` (first block of a
+/// later share: the pairs reaching into the share from an earlier one
+/// first, see [`boundary_pass`]): forces summed into `pending`, new springs
+/// into the list's second buffer. `sums` are (new springs, per-disc sums,
+/// per-thread boundary scratch).
+#[inline(always)]
+fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    law: &L,
+    params: &ContactParams,
+    dt: f64,
+    (state, list): (&[DiscState], &NeighbourList),
+    (sxi_next, spending, sscratch): &(Shared<f64>, Shared<PendingSum>, Shared<BoundaryScratch>),
+    discs: Range<usize>,
+    share: &Share,
+) -> ContactTotals {
+    let (k, share) = (share.index, share.items.clone());
+    let pairs = list.pairs_of(discs.clone());
+    // SAFETY: the blocks of a share run in order on one thread, each taking
+    // the sums from its first disc to the share's end (so two live ranges
+    // never overlap); shares, the blocks' pair ranges and the threads'
+    // scratch are disjoint.
+    let pending = unsafe { spending.range(discs.start..share.end) };
+    if k > 0 && discs.start == share.start {
+        let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
+        boundary_pass::<L, FRICTION, WORK>(law, params, dt, state, list, share, scratch, pending);
+    }
+    let xi_next = unsafe { sxi_next.range(pairs.clone()) };
+    let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
+    block_pass::<L, FRICTION, WORK>(law, params, dt, state, pairs, discs.start, pending)
 }
 
 /// The packed states of a chunk of discs from the arrays of their grains
