@@ -1192,3 +1192,41 @@ fn kinetic_sums((mass, inertia, reach): (&[f64], &[f64], &[f64]), (vx, vy, w): (
     }
     [kt, kr, v2max, spin2max]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The packed states equal the fields they come from, for chunk lengths
+    /// with and without a tail of fewer than four discs (the AVX2 path packs
+    /// groups of four, the plain loop the rest), and the padding is untouched.
+    #[test]
+    fn packed_states_hold_each_discs_own_fields() {
+        for len in [0, 1, 3, 4, 5, 8, 11, 128] {
+            let field = |f: usize| (0..len).map(|k| (10 * k + f) as f64 + 0.25).collect::<Vec<_>>();
+            let (x, y, vx, vy, w, r) = (field(0), field(1), field(2), field(3), field(4), field(5));
+            let marker = DiscState {
+                x: -1.0,
+                y: -1.0,
+                vx: -1.0,
+                vy: -1.0,
+                omega: -1.0,
+                radius: -1.0,
+            };
+            let mut state = vec![marker; len + 1];
+            pack_states(&mut state[..len], (&x, &y), (&vx, &vy, &w), &r);
+            for k in 0..len {
+                let expected = DiscState {
+                    x: x[k],
+                    y: y[k],
+                    vx: vx[k],
+                    vy: vy[k],
+                    omega: w[k],
+                    radius: r[k],
+                };
+                assert_eq!(state[k], expected, "disc {k} of {len}");
+            }
+            assert_eq!(state[len], marker, "the disc after the chunk of {len}");
+        }
+    }
+}
