@@ -80,13 +80,13 @@ impl<T: H5Type + Copy> Series<T> {
     /// A growing dataset `name` directly under `group`.
     fn new(group: &Group, name: &str, tail: &[usize], opts: &WriteOptions) -> Result<Self> {
         let row = tail.iter().product::<usize>().max(1);
-        let batch = frames_per_chunk::<T>(tail);
+        let chunk = frames_per_chunk::<T>(tail);
         Ok(Series {
-            ds: create_chunked::<T>(group, name, tail, batch, opts)?,
+            ds: create_chunked::<T>(group, name, tail, chunk, opts)?,
             tail: tail.to_vec(),
             row,
             written: 0,
-            batch,
+            batch: chunk.max(FRAMES_HELD),
             pending: Vec::new(),
         })
     }
@@ -129,6 +129,12 @@ impl<T: H5Type + Copy> Series<T> {
         Ok(())
     }
 }
+
+/// Frames a series holds before writing them in one call (at least; a
+/// flush writes what it holds): HDF5's cost per call (extending the dataset,
+/// selecting the rows) was most of the time of writing a frame of
+/// per-particle rows, one chunk per frame.
+const FRAMES_HELD: usize = 8;
 
 /// Frames per chunk of a series with rows of shape `tail`: rows of at most
 /// 16 KiB together, one at least, 256 at most (per-particle data: one frame
