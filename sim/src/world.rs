@@ -147,7 +147,7 @@ pub struct World {
     disc_shares: Shares,
     settings: WorldSettings,
     coefficients: Vec<Coefficients>,
-    /// The first kick's share of `coefficients`, as arrays.
+    /// The kicks' coefficients, as arrays (see [`KickArrays`]).
     kick: KickArrays,
     pub(crate) list: NeighbourList,
     /// Each thread's scratch for the pairs reaching into its share.
