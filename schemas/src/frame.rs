@@ -169,6 +169,22 @@ impl Contacts {
     pub fn is_empty(&self) -> bool {
         self.pair.is_empty()
     }
+    /// Empties every row, keeping the buffers (a frame refilled).
+    pub fn clear(&mut self) {
+        let Contacts {
+            pair,
+            normal_force,
+            tangential_force,
+            overlap,
+            tangential_spring,
+            sliding,
+        } = self;
+        pair.clear();
+        sliding.clear();
+        for v in [normal_force, tangential_force, overlap, tangential_spring] {
+            v.clear();
+        }
+    }
 }
 
 /// Disc–wall contacts of a frame.
@@ -191,6 +207,24 @@ impl WallContacts {
     }
     pub fn is_empty(&self) -> bool {
         self.disc.is_empty()
+    }
+    /// Empties every row, keeping the buffers (a frame refilled).
+    pub fn clear(&mut self) {
+        let WallContacts {
+            disc,
+            wall,
+            normal_force,
+            tangential_force,
+            overlap,
+            tangential_spring,
+            sliding,
+        } = self;
+        disc.clear();
+        wall.clear();
+        sliding.clear();
+        for v in [normal_force, tangential_force, overlap, tangential_spring] {
+            v.clear();
+        }
     }
 }
 

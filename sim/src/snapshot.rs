@@ -84,7 +84,7 @@ impl World {
     fn contact_records_into(&self, v: &[f64], c: &mut Contacts, w: &mut WallContacts) {
         let (x, y) = self.disc_positions();
         let r = &self.discs.radius;
-        clear_contacts(c);
+        c.clear();
         for (p, &spring) in self.list.pairs.iter().zip(&self.list.xi) {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
@@ -103,7 +103,7 @@ impl World {
             c.tangential_spring.push(spring);
             c.sliding.push(sliding);
         }
-        clear_wall_contacts(w);
+        w.clear();
         for (k, wall) in self.walls.iter().enumerate().filter(|(_, w)| w.active) {
             for i in 0..r.len() {
                 let overlap = wall.overlap(x[i], y[i], r[i]);
@@ -226,37 +226,6 @@ fn interleave_into(a: &[f64], b: &[f64], out: &mut Vec<f64>) {
 fn copy_into<T: Copy>(src: &[T], out: &mut Vec<T>) {
     out.clear();
     out.extend_from_slice(src);
-}
-
-/// Empties the rows of `c`, keeping their buffers.
-fn clear_contacts(c: &mut Contacts) {
-    c.pair.clear();
-    c.sliding.clear();
-    clear_values([
-        &mut c.normal_force,
-        &mut c.tangential_force,
-        &mut c.overlap,
-        &mut c.tangential_spring,
-    ]);
-}
-
-/// Empties the rows of `w`, keeping their buffers.
-fn clear_wall_contacts(w: &mut WallContacts) {
-    w.disc.clear();
-    w.wall.clear();
-    w.sliding.clear();
-    clear_values([
-        &mut w.normal_force,
-        &mut w.tangential_force,
-        &mut w.overlap,
-        &mut w.tangential_spring,
-    ]);
-}
-
-fn clear_values(values: [&mut Vec<f64>; 4]) {
-    for v in values {
-        v.clear();
-    }
 }
 
 /// The world's state as a frame at `time` of phase `phase` (contacts and

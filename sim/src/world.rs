@@ -1110,6 +1110,9 @@ fn pack_states(
 /// Four disc states from four values of each field (x, y, vx, vy, ω, r):
 /// (x, y, vx, vy) of each disc as one 32-byte store, (ω, r) as one 16-byte
 /// store. Each field slice holds at least four values.
+// The aligned 32- and 16-byte stores of `pack_four_avx2` need it.
+const _: () = assert!(std::mem::align_of::<DiscState>() >= 32 && std::mem::size_of::<DiscState>() % 32 == 0);
+
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline(always)]
 unsafe fn pack_four_avx2(states: &mut [DiscState], fields: [&[f64]; 6]) {
@@ -1199,7 +1202,8 @@ mod tests {
 
     /// The packed states equal the fields they come from, for chunk lengths
     /// with and without a tail of fewer than four discs (the AVX2 path packs
-    /// groups of four, the plain loop the rest), and the padding is untouched.
+    /// groups of four, the plain loop the rest), and the disc after the chunk
+    /// is untouched.
     #[test]
     fn packed_states_hold_each_discs_own_fields() {
         for len in [0, 1, 3, 4, 5, 8, 11, 128] {
