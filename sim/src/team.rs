@@ -199,7 +199,7 @@ impl Team {
                 }
                 std::hint::spin_loop();
                 spins = spins.wrapping_add(1);
-                if spins % 64 == 0 && since.elapsed() > SPIN {
+                if spins.is_multiple_of(64) && since.elapsed() > SPIN {
                     let lock = self.wake.0.lock().unwrap_or_else(|e| e.into_inner());
                     self.sleepers.fetch_add(1, Ordering::SeqCst);
                     let _lock = self

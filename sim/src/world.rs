@@ -1111,7 +1111,7 @@ fn pack_states(
 /// (x, y, vx, vy) of each disc as one 32-byte store, (ω, r) as one 16-byte
 /// store. Each field slice holds at least four values.
 // The aligned 32- and 16-byte stores of `pack_four_avx2` need it.
-const _: () = assert!(std::mem::align_of::<DiscState>() >= 32 && std::mem::size_of::<DiscState>() % 32 == 0);
+const _: () = assert!(std::mem::align_of::<DiscState>() >= 32 && std::mem::size_of::<DiscState>().is_multiple_of(32));
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline(always)]

@@ -17,7 +17,7 @@ fn budget(w: &World) -> f64 {
 
 impl Observer for Budget {
     fn stepped(&mut self, _phase: Phase, _t: f64, w: &World) {
-        if w.steps % 50 != 0 {
+        if !w.steps.is_multiple_of(50) {
             return;
         }
         let e = budget(w);

@@ -41,7 +41,7 @@ impl Observer for Drift {
             self.steps = w.steps;
             return;
         };
-        if w.steps % 100 != 0 {
+        if !w.steps.is_multiple_of(100) {
             return;
         }
         let creep = (0..g.len())

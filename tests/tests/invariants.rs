@@ -169,7 +169,7 @@ struct Closure {
 
 impl Observer for Closure {
     fn stepped(&mut self, _phase: Phase, _t: f64, w: &World) {
-        if w.steps % 50 == 0 {
+        if w.steps.is_multiple_of(50) {
             let e = budget(w);
             self.finite &= e.is_finite() && all_finite(w);
             self.worst = self.worst.max((e - self.initial).abs());

@@ -587,7 +587,7 @@ impl Observer for Progress {
         self.bar.set_prefix(phase.name());
     }
     fn stepped(&mut self, _phase: Phase, t: f64, world: &World) {
-        if world.steps % 64 != 0 || self.last.elapsed() < Duration::from_millis(100) {
+        if !world.steps.is_multiple_of(64) || self.last.elapsed() < Duration::from_millis(100) {
             return;
         }
         self.last = Instant::now();
