@@ -17,8 +17,10 @@ use crate::law::ElasticLaw;
 pub const BATCH: usize = 64;
 
 /// One batch of pairs as lanes: the geometry and relative motion of pair k
-/// of the batch (i its first disc, j its second) in lane k.
+/// of the batch (i its first disc, j its second) in lane k. Aligned so that
+/// every array starts a cache line (the AVX-512 gather stores whole lines).
 #[derive(Clone, Copy)]
+#[repr(C, align(64))]
 pub struct Lanes {
     /// x_i − x_j, y_i − y_j
     pub dx: [f64; BATCH],
@@ -86,7 +88,20 @@ impl Lanes {
     pub fn gather(&mut self, state: &[DiscState], pairs: &[[u32; 2]], xi: &[f64]) {
         let len = pairs.len();
         debug_assert!(len <= BATCH && xi.len() == len);
-        for (k, (p, &spring)) in pairs.iter().zip(xi).enumerate() {
+        self.xi[..len].copy_from_slice(xi);
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        let start = {
+            let whole = len - len % 8;
+            for k in (0..whole).step_by(8) {
+                // SAFETY: k + 8 ≤ len ≤ BATCH; every pair indexes `state`
+                // (checked inside).
+                unsafe { self.gather_eight_avx512(state, &pairs[k..k + 8], k) };
+            }
+            whole
+        };
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+        let start = 0;
+        for (k, p) in pairs.iter().enumerate().skip(start) {
             let (a, b) = (&state[p[0] as usize], &state[p[1] as usize]);
             self.dx[k] = a.x - b.x;
             self.dy[k] = a.y - b.y;
@@ -96,7 +111,6 @@ impl Lanes {
             self.dvy[k] = a.vy - b.vy;
             self.wi[k] = a.omega;
             self.wj[k] = b.omega;
-            self.xi[k] = spring;
         }
         for k in len..BATCH {
             self.dx[k] = 1.0;
@@ -104,6 +118,80 @@ impl Lanes {
             self.ri[k] = 0.0;
             self.rj[k] = 0.0;
             self.xi[k] = 0.0;
+        }
+    }
+
+    /// Lanes `k..k + 8` from eight pairs, with the values of the plain loop
+    /// of [`Self::gather`]: each pair's two states are read as one masked
+    /// 64-byte load each (the six fields, not the padding) and combined into
+    /// (dx, dy, dvx, dvy, ω_i, r_i, ω_j, r_j); the eight rows are transposed
+    /// in registers (three rounds of eight shuffles) and each field written
+    /// as one store. The plain loop took 9 scalar stores a pair.
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    #[inline(always)]
+    unsafe fn gather_eight_avx512(&mut self, state: &[DiscState], pairs: &[[u32; 2]], k: usize) {
+        use std::arch::x86_64::*;
+        const FIELDS: __mmask8 = 0b0011_1111;
+        const DIFFERENCES: __mmask8 = 0b0000_1111;
+        assert!(pairs.len() == 8 && k + 8 <= BATCH);
+        // SAFETY: indices are checked against `state` before each load; a
+        // DiscState holds its six f64 fields first (repr(C)); the eight
+        // stores go to lanes k..k + 8 of arrays of BATCH.
+        unsafe {
+            let rows_of_a_and_b = _mm512_set_epi64(13, 12, 5, 4, 3, 2, 1, 0);
+            let row = |p: &[u32; 2]| {
+                let (a, b) = (&state[p[0] as usize], &state[p[1] as usize]);
+                let a = _mm512_maskz_loadu_pd(FIELDS, a as *const DiscState as *const f64);
+                let b = _mm512_maskz_loadu_pd(FIELDS, b as *const DiscState as *const f64);
+                // (x_i, y_i, vx_i, vy_i, ω_i, r_i, ω_j, r_j), then the first
+                // four minus j's.
+                let t = _mm512_permutex2var_pd(a, rows_of_a_and_b, b);
+                _mm512_mask_sub_pd(t, DIFFERENCES, t, b)
+            };
+            let v: [__m512d; 8] = std::array::from_fn(|m| row(&pairs[m]));
+            // Round 1: pairs (0,1), (2,3), … interleaved by even and odd field.
+            let even = |m: usize| _mm512_unpacklo_pd(v[m], v[m + 1]);
+            let odd = |m: usize| _mm512_unpackhi_pd(v[m], v[m + 1]);
+            let t = [even(0), odd(0), even(2), odd(2), even(4), odd(4), even(6), odd(6)];
+            // Round 2: fields f and f + 4 (f = 0, 2 | 1, 3) of four pairs.
+            let low = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+            let high = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+            let u = [
+                _mm512_permutex2var_pd(t[0], low, t[2]),  // fields 0, 4 of pairs 0-3
+                _mm512_permutex2var_pd(t[1], low, t[3]),  // 1, 5
+                _mm512_permutex2var_pd(t[0], high, t[2]), // 2, 6
+                _mm512_permutex2var_pd(t[1], high, t[3]), // 3, 7
+                _mm512_permutex2var_pd(t[4], low, t[6]),  // the same of pairs 4-7
+                _mm512_permutex2var_pd(t[5], low, t[7]),
+                _mm512_permutex2var_pd(t[4], high, t[6]),
+                _mm512_permutex2var_pd(t[5], high, t[7]),
+            ];
+            // Round 3: field f of pairs 0-3 and of 4-7.
+            let first = |m: usize| _mm512_shuffle_f64x2::<0b0100_0100>(u[m], u[m + 4]);
+            let second = |m: usize| _mm512_shuffle_f64x2::<0b1110_1110>(u[m], u[m + 4]);
+            let field = [
+                first(0),
+                first(1),
+                first(2),
+                first(3),
+                second(0),
+                second(1),
+                second(2),
+                second(3),
+            ];
+            let out = [
+                &mut self.dx,
+                &mut self.dy,
+                &mut self.dvx,
+                &mut self.dvy,
+                &mut self.wi,
+                &mut self.ri,
+                &mut self.wj,
+                &mut self.rj,
+            ];
+            for (lanes, f) in out.into_iter().zip(field) {
+                _mm512_storeu_pd(lanes.as_mut_ptr().add(k), f);
+            }
         }
     }
 }
@@ -285,4 +373,69 @@ fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     out: &mut LaneForces,
 ) {
     compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// [`Lanes::gather`] (groups of eight with AVX-512, the plain loop for
+    /// the rest) puts each pair's differences, radii, spins and spring in its
+    /// lane and the no-contact pair in the lanes after, for batches of every
+    /// length. Fails when a transposed row or field is misplaced.
+    #[test]
+    fn gathered_lanes_hold_each_pairs_own_values() {
+        let mut rng = Rng::new(5);
+        let state: Vec<DiscState> = (0..50)
+            .map(|_| DiscState {
+                x: rng.range(-5.0, 5.0),
+                y: rng.range(-5.0, 5.0),
+                vx: rng.range(-1.0, 1.0),
+                vy: rng.range(-1.0, 1.0),
+                omega: rng.range(-1.0, 1.0),
+                radius: rng.range(0.4, 0.6),
+            })
+            .collect();
+        let mut lanes = Lanes::default();
+        for len in 0..=BATCH {
+            let pairs: Vec<[u32; 2]> = (0..len)
+                .map(|_| [(rng.uniform() * 25.0) as u32, 25 + (rng.uniform() * 25.0) as u32])
+                .collect();
+            let xi: Vec<f64> = (0..len).map(|_| rng.range(-0.1, 0.1)).collect();
+            // Whatever the last batch left is overwritten.
+            lanes.dvx = [f64::NAN; BATCH];
+            lanes.gather(&state, &pairs, &xi);
+            for (k, p) in pairs.iter().enumerate() {
+                let (a, b) = (&state[p[0] as usize], &state[p[1] as usize]);
+                let expected = [
+                    a.x - b.x,
+                    a.y - b.y,
+                    a.radius,
+                    b.radius,
+                    a.vx - b.vx,
+                    a.vy - b.vy,
+                    a.omega,
+                    b.omega,
+                    xi[k],
+                ];
+                let got = [
+                    lanes.dx[k],
+                    lanes.dy[k],
+                    lanes.ri[k],
+                    lanes.rj[k],
+                    lanes.dvx[k],
+                    lanes.dvy[k],
+                    lanes.wi[k],
+                    lanes.wj[k],
+                    lanes.xi[k],
+                ];
+                assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "lane {k} of {len}");
+            }
+            for k in len..BATCH {
+                let got = [lanes.dx[k], lanes.dy[k], lanes.ri[k], lanes.rj[k], lanes.xi[k]];
+                assert_eq!(got, [1.0, 0.0, 0.0, 0.0, 0.0], "padding lane {k} of {len}");
+            }
+        }
+    }
 }
