@@ -46,13 +46,19 @@ impl ContactTotals {
 
 /// Pair forces on a disc summed in list order while the force pass runs
 /// (scratch of that pass: all zero between steps, as the gather takes them).
+/// One 32-byte vector: the block pass adds a pair's (fx, fy, torque, 0) to
+/// it at once.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
 pub struct PendingSum {
     pub fx: f64,
     pub fy: f64,
     pub torque: f64,
+    /// Always zero: the fourth lane of those vector adds.
+    pub zero: f64,
 }
+
+const _: () = assert!(std::mem::align_of::<PendingSum>() == 32 && std::mem::size_of::<PendingSum>() == 32);
 
 impl PendingSum {
     /// The sum as (fx, fy, torque), leaving zeros behind.
@@ -85,20 +91,113 @@ pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 ) -> ContactTotals {
     let share_end = (base + pending.len()) as u32;
     for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, |p, forces| {
-        for (k, pair) in p.iter().enumerate() {
-            let (fx, fy) = (forces.fx[k], forces.fy[k]);
-            let a = &mut pending[pair[0] as usize - base];
-            a.fx += fx;
-            a.fy += fy;
-            a.torque += forces.torque_i[k];
+        add_to_sums(forces, p, base, share_end, pending)
+    })
+}
+
+/// The forces of a batch's pairs `p` added to both discs' sums in pair
+/// order, the second disc's only when it is before `share_end`; `pending`
+/// holds the sums of discs from `base`.
+#[inline(always)]
+fn add_to_sums(
+    forces: &crate::batch::LaneForces,
+    p: &[[u32; 2]],
+    base: usize,
+    share_end: u32,
+    pending: &mut [PendingSum],
+) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    let start = {
+        let whole = p.len() - p.len() % 4;
+        for k in (0..whole).step_by(4) {
+            add_four_avx2(forces, k, &p[k..k + 4], base, share_end, pending);
+        }
+        whole
+    };
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    let start = 0;
+    add_plain(forces, start, &p[start..], base, share_end, pending);
+}
+
+/// Pairs `k..k + pairs.len()` of a batch added to their discs' sums, one
+/// field at a time.
+#[inline(always)]
+fn add_plain(
+    forces: &crate::batch::LaneForces,
+    k: usize,
+    pairs: &[[u32; 2]],
+    base: usize,
+    share_end: u32,
+    pending: &mut [PendingSum],
+) {
+    for (k, pair) in (k..).zip(pairs) {
+        let (fx, fy) = (forces.fx[k], forces.fy[k]);
+        let a = &mut pending[pair[0] as usize - base];
+        a.fx += fx;
+        a.fy += fy;
+        a.torque += forces.torque_i[k];
+        if pair[1] < share_end {
+            let q = &mut pending[pair[1] as usize - base];
+            q.fx -= fx;
+            q.fy -= fy;
+            q.torque += forces.torque_j[k];
+        }
+    }
+}
+
+/// Pairs `k..k + 4` of a batch added to their discs' sums as the plain loop
+/// of [`block_pass`] adds them, in the same order and to the same bits
+/// (q − f is q + (−f) in IEEE arithmetic): the four pairs' (fx, fy, τ_i)
+/// and (−fx, −fy, τ_j) are transposed from the lanes in registers, and each
+/// disc's sum takes one 32-byte add instead of a 16- and an 8-byte one.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+fn add_four_avx2(
+    forces: &crate::batch::LaneForces,
+    k: usize,
+    pairs: &[[u32; 2]],
+    base: usize,
+    share_end: u32,
+    pending: &mut [PendingSum],
+) {
+    use std::arch::x86_64::*;
+    assert!(pairs.len() == 4 && k + 4 <= crate::batch::BATCH);
+    // SAFETY: lanes k..k + 4 exist (checked); the sums are indexed with
+    // bounds checks; a PendingSum is four f64, 32-byte aligned (checked at
+    // compile time), as the aligned load and store need.
+    unsafe {
+        let transpose = |[a, b, c, d]: [__m256d; 4]| {
+            let (ab02, ab13) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+            let (cd02, cd13) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+            [
+                _mm256_permute2f128_pd::<0x20>(ab02, cd02),
+                _mm256_permute2f128_pd::<0x20>(ab13, cd13),
+                _mm256_permute2f128_pd::<0x31>(ab02, cd02),
+                _mm256_permute2f128_pd::<0x31>(ab13, cd13),
+            ]
+        };
+        let lane = |l: &[f64; crate::batch::BATCH]| _mm256_loadu_pd(l.as_ptr().add(k));
+        let (fx, fy) = (lane(&forces.fx), lane(&forces.fy));
+        let zero = _mm256_setzero_pd();
+        let on_i = transpose([fx, fy, lane(&forces.torque_i), zero]);
+        let minus = _mm256_set1_pd(-0.0);
+        let on_j = transpose([
+            _mm256_xor_pd(fx, minus),
+            _mm256_xor_pd(fy, minus),
+            lane(&forces.torque_j),
+            zero,
+        ]);
+        let add = |sum: &mut PendingSum, v: __m256d| {
+            let p = sum as *mut PendingSum as *mut f64;
+            _mm256_store_pd(p, _mm256_add_pd(_mm256_load_pd(p), v));
+        };
+        for (m, pair) in pairs.iter().enumerate() {
+            add(&mut pending[pair[0] as usize - base], on_i[m]);
             if pair[1] < share_end {
-                let q = &mut pending[pair[1] as usize - base];
-                q.fx -= fx;
-                q.fy -= fy;
-                q.torque += forces.torque_j[k];
+                add(&mut pending[pair[1] as usize - base], on_j[m]);
             }
         }
-    })
+    }
 }
 
 /// Scratch of one thread's [`boundary_pass`], kept between steps.
@@ -284,4 +383,59 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         );
     }
     totals
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::{BATCH, LaneForces};
+    use crate::rng::Rng;
+
+    /// A batch's forces added to the sums through [`add_to_sums`] (groups of
+    /// four with AVX2, the plain loop for the rest) equal the plain loop's
+    /// sums bit for bit, for batches of every length, with pairs sharing
+    /// discs (so that sums are added to more than once) and second discs
+    /// beyond the share's end (left alone). Fails when a transposed row or
+    /// the sign of the second disc's force is wrong.
+    #[test]
+    fn vector_adds_equal_the_plain_loop() {
+        let mut rng = Rng::new(11);
+        let mut forces = LaneForces::default();
+        for k in 0..BATCH {
+            forces.fx[k] = rng.range(-1.0, 1.0);
+            forces.fy[k] = rng.range(-1.0, 1.0);
+            forces.torque_i[k] = rng.range(-1.0, 1.0);
+            forces.torque_j[k] = rng.range(-1.0, 1.0);
+        }
+        let (base, discs, share_end) = (40, 24, 56);
+        let mut beyond = 0;
+        for len in 0..=BATCH {
+            // Pairs (i, j), i < j, sorted by i, some j past the share's end.
+            let mut pairs: Vec<[u32; 2]> = (0..len)
+                .map(|_| {
+                    let i = base + (rng.uniform() * (discs - 1) as f64) as usize;
+                    let j = i + 1 + (rng.uniform() * 12.0) as usize;
+                    [i as u32, j.min(base + discs - 1) as u32]
+                })
+                .collect();
+            pairs.sort_unstable();
+            let start: Vec<PendingSum> = (0..discs)
+                .map(|_| PendingSum {
+                    fx: rng.range(-1.0, 1.0),
+                    fy: rng.range(-1.0, 1.0),
+                    torque: rng.range(-1.0, 1.0),
+                    zero: 0.0,
+                })
+                .collect();
+            let (mut vector, mut plain) = (start.clone(), start);
+            add_to_sums(&forces, &pairs, base, share_end as u32, &mut vector);
+            add_plain(&forces, 0, &pairs, base, share_end as u32, &mut plain);
+            for (d, (v, p)) in vector.iter().zip(&plain).enumerate() {
+                let bits = |s: &PendingSum| [s.fx, s.fy, s.torque, s.zero].map(f64::to_bits);
+                assert_eq!(bits(v), bits(p), "disc {} of a batch of {len}", base + d);
+            }
+            beyond += pairs.iter().filter(|p| p[1] as usize >= share_end).count();
+        }
+        assert!(beyond > 0, "some second discs are past the share's end");
+    }
 }
