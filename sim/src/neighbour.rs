@@ -47,8 +47,8 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     cell_discs: Vec<u32>,
-    /// Disc data copied into cell order: (x, y, radius, grain) per slot.
-    sorted: Vec<SortedDisc>,
+    /// Disc data copied into cell order.
+    sorted: SortedDiscs,
     /// Each build chunk's pairs, before they are joined in chunk order.
     chunks: Vec<ChunkPairs>,
     old_pairs: Vec<[u32; 2]>,
@@ -144,17 +144,7 @@ impl NeighbourList {
                 self.old_start[c] += 1;
             }
         }
-        self.sorted.clear();
-        self.sorted.extend(self.cell_discs.iter().map(|&i| {
-            let i = i as usize;
-            SortedDisc {
-                x: x[i],
-                y: y[i],
-                radius: radius[i],
-                index: i as u32,
-                grain: grain[i],
-            }
-        }));
+        self.sorted.fill(&self.cell_discs, x, y, radius, grain);
 
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.xi, &mut self.old_xi);
@@ -276,15 +266,132 @@ impl NeighbourList {
     }
 }
 
-/// One disc's data in cell order, so that the candidates of a row of three
-/// cells are read as one contiguous run.
-#[derive(Clone, Copy, Debug, Default)]
-struct SortedDisc {
+/// The discs' data in cell order (slot s holds disc `index[s]`), so that the
+/// candidates of a row of three cells are one contiguous run of slots, read
+/// eight at a time.
+#[derive(Clone, Debug, Default)]
+struct SortedDiscs {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    radius: Vec<f64>,
+    index: Vec<u32>,
+    grain: Vec<u32>,
+}
+
+impl SortedDiscs {
+    /// The discs `order` (in slot order) from the disc arrays.
+    fn fill(&mut self, order: &[u32], x: &[f64], y: &[f64], radius: &[f64], grain: &[u32]) {
+        let copy = |to: &mut Vec<f64>, from: &[f64]| {
+            to.clear();
+            to.extend(order.iter().map(|&i| from[i as usize]));
+        };
+        copy(&mut self.x, x);
+        copy(&mut self.y, y);
+        copy(&mut self.radius, radius);
+        self.index.clear();
+        self.index.extend_from_slice(order);
+        self.grain.clear();
+        self.grain.extend(order.iter().map(|&i| grain[i as usize]));
+    }
+}
+
+/// A disc whose pairs are searched: its position, its radius plus the
+/// skin, its index and its grain.
+#[derive(Clone, Copy, Debug)]
+struct Probe {
     x: f64,
     y: f64,
-    radius: f64,
+    reach: f64,
     index: u32,
     grain: u32,
+}
+
+/// Room `found` must have beyond the candidates of a disc: the vector
+/// search stores eight indices at a time.
+const FOUND_SLACK: usize = 8;
+
+/// Appends to `found[kept..]` the index of each disc of slots `run` that
+/// pairs with `a`: a later index, another grain, and centres closer than
+/// the two reaches (|Δx|² < (r_a + skin + r_b)²); returns the new count.
+/// `found` has room for `kept + run.len() + FOUND_SLACK`.
+#[inline(always)]
+fn within_reach(s: &SortedDiscs, run: std::ops::Range<usize>, a: &Probe, found: &mut [u32], kept: usize) -> usize {
+    assert!(run.end <= s.index.len() && kept + run.len() + FOUND_SLACK <= found.len());
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        // SAFETY: the run is within the slots and found has the room (asserted).
+        unsafe { within_reach_avx512(s, run, a, found, kept) }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    within_reach_plain(s, run, a, found, kept)
+}
+
+/// [`within_reach`] one slot at a time, without a branch per candidate
+/// (every index is written at the end, which grows only when it is kept).
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "avx512f"), allow(dead_code))]
+#[inline(always)]
+fn within_reach_plain(
+    s: &SortedDiscs,
+    run: std::ops::Range<usize>,
+    a: &Probe,
+    found: &mut [u32],
+    mut kept: usize,
+) -> usize {
+    for slot in run {
+        let dx = a.x - s.x[slot];
+        let dy = a.y - s.y[slot];
+        let range = a.reach + s.radius[slot];
+        let keep = (s.index[slot] > a.index) & (a.grain != s.grain[slot]) & (dx * dx + dy * dy < range * range);
+        found[kept] = s.index[slot];
+        kept += usize::from(keep);
+    }
+    kept
+}
+
+/// [`within_reach`] eight slots at a time: masked loads of the run's tail,
+/// the same arithmetic as the plain loop in each lane (so the same pairs),
+/// the kept indices compressed into the low lanes and stored as one vector.
+/// The caller guarantees that the run is within the slots and that `found`
+/// has room for `kept + run.len() + FOUND_SLACK` indices.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[inline(always)]
+unsafe fn within_reach_avx512(
+    s: &SortedDiscs,
+    run: std::ops::Range<usize>,
+    a: &Probe,
+    found: &mut [u32],
+    mut kept: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    // SAFETY: masked loads read only the run's slots; each store writes
+    // eight indices at found[kept..], within its room (see above).
+    unsafe {
+        let (ax, ay, reach) = (_mm512_set1_pd(a.x), _mm512_set1_pd(a.y), _mm512_set1_pd(a.reach));
+        let (index, grain) = (_mm256_set1_epi32(a.index as i32), _mm256_set1_epi32(a.grain as i32));
+        let mut slot = run.start;
+        while slot < run.end {
+            let left = run.end - slot;
+            let valid: __mmask8 = if left >= 8 { 0xff } else { (1u8 << left) - 1 };
+            let bx = _mm512_maskz_loadu_pd(valid, s.x.as_ptr().add(slot));
+            let by = _mm512_maskz_loadu_pd(valid, s.y.as_ptr().add(slot));
+            let br = _mm512_maskz_loadu_pd(valid, s.radius.as_ptr().add(slot));
+            let bi = _mm256_maskz_loadu_epi32(valid, s.index.as_ptr().add(slot) as *const i32);
+            let bg = _mm256_maskz_loadu_epi32(valid, s.grain.as_ptr().add(slot) as *const i32);
+            let dx = _mm512_sub_pd(ax, bx);
+            let dy = _mm512_sub_pd(ay, by);
+            let range = _mm512_add_pd(reach, br);
+            let distance2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            let near = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(distance2, _mm512_mul_pd(range, range));
+            let later = _mm256_cmpgt_epu32_mask(bi, index);
+            let other = _mm256_cmpneq_epi32_mask(bg, grain);
+            let keep = valid & near & later & other;
+            let packed = _mm256_maskz_compress_epi32(keep, bi);
+            _mm256_storeu_si256(found.as_mut_ptr().add(kept) as *mut __m256i, packed);
+            kept += keep.count_ones() as usize;
+            slot += 8;
+        }
+    }
+    kept
 }
 
 /// Discs per chunk of the parallel pair search.
@@ -297,9 +404,9 @@ struct Grid<'a> {
     skin: f64,
     /// Cell of each disc.
     cell_of: &'a [u32],
-    /// Discs of cell c are `sorted[cell_start[c]..cell_start[c + 1]]`.
+    /// Discs of cell c are slots `cell_start[c]..cell_start[c + 1]` of `sorted`.
     cell_start: &'a [u32],
-    sorted: &'a [SortedDisc],
+    sorted: &'a SortedDiscs,
 }
 
 /// The list before a build, for carrying the springs over.
@@ -320,6 +427,8 @@ struct ChunkPairs {
     xi: Vec<f64>,
     counts: Vec<u32>,
     cross: Vec<u32>,
+    /// The second discs one disc's search keeps (scratch).
+    found: Vec<u32>,
 }
 
 impl ChunkPairs {
@@ -338,7 +447,13 @@ impl ChunkPairs {
         self.cross.clear();
         let (nx, ny) = (grid.nx, grid.ny);
         for i in discs {
-            let (ax, ay, reach_a, ag, ai) = (x[i], y[i], radius[i] + grid.skin, grain[i], i as u32);
+            let a = Probe {
+                x: x[i],
+                y: y[i],
+                reach: radius[i] + grid.skin,
+                index: i as u32,
+                grain: grain[i],
+            };
             let c = grid.cell_of[i] as usize;
             let (cx, cy) = (c % nx, c / nx);
             // The three cells of a row are one contiguous run of slots.
@@ -347,24 +462,15 @@ impl ChunkPairs {
             let run =
                 |row: usize| grid.cell_start[row * nx + left] as usize..grid.cell_start[row * nx + right] as usize;
             let candidates: usize = rows.clone().map(|row| run(row).len()).sum();
-            // Branch-free: every candidate is written at the end of the
-            // pairs, which then grow only when it is kept (a branch on it
-            // would be mispredicted often).
-            let first = self.pairs.len();
-            self.pairs.resize(first + candidates, [0, 0]);
-            let out = &mut self.pairs[first..];
+            if self.found.len() < candidates + FOUND_SLACK {
+                self.found.resize(candidates + FOUND_SLACK, 0);
+            }
             let mut kept = 0;
             for row in rows {
-                for b in &grid.sorted[run(row)] {
-                    let dx = ax - b.x;
-                    let dy = ay - b.y;
-                    let range = reach_a + b.radius;
-                    let keep = (b.index > ai) & (ag != b.grain) & (dx * dx + dy * dy < range * range);
-                    out[kept.min(candidates - 1)] = [ai, b.index];
-                    kept += usize::from(keep);
-                }
+                kept = within_reach(grid.sorted, run(row), &a, &mut self.found, kept);
             }
-            self.pairs.truncate(first + kept);
+            let first = self.pairs.len();
+            self.pairs.extend(self.found[..kept].iter().map(|&j| [a.index, j]));
             let own = &mut self.pairs[first..];
             // By j (insertion sort: a disc has a few pairs).
             for k in 1..own.len() {
@@ -423,6 +529,45 @@ pub fn max_displacement_squared(x: &[f64], y: &[f64], x0: &[f64], y0: &[f64]) ->
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    /// The search of a run of slots (eight at a time with AVX-512) keeps
+    /// the indices the plain loop keeps, in its order, for runs of every
+    /// length from every start, whatever the found buffer held before; the
+    /// candidates sit around the reach, so that both sides of it are tried.
+    #[test]
+    fn run_search_keeps_what_the_plain_loop_keeps() {
+        let mut rng = Rng::new(9);
+        let n = 40;
+        let mut sorted = SortedDiscs::default();
+        let order: Vec<u32> = (0..n as u32).rev().collect();
+        let x: Vec<f64> = (0..n).map(|_| rng.range(0.3, 1.3)).collect();
+        let y: Vec<f64> = (0..n).map(|_| rng.range(-0.2, 0.2)).collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.range(0.25, 0.35)).collect();
+        let grain: Vec<u32> = (0..n as u32).map(|i| i / 3).collect();
+        sorted.fill(&order, &x, &y, &r, &grain);
+        let mut total = 0;
+        for (ai, start) in [(0u32, 0usize), (17, 3), (26, 9)] {
+            let a = Probe {
+                x: 0.0,
+                y: 0.0,
+                reach: 0.3 + 0.2,
+                index: ai,
+                grain: ai / 3,
+            };
+            for end in start..=n {
+                let (mut vector, mut plain) = (vec![7u32; n + FOUND_SLACK + 2], vec![9u32; n + FOUND_SLACK + 2]);
+                let kept = within_reach(&sorted, start..end, &a, &mut vector, 2);
+                assert_eq!(
+                    kept,
+                    within_reach_plain(&sorted, start..end, &a, &mut plain, 2),
+                    "run {start}..{end}"
+                );
+                assert_eq!(vector[2..kept], plain[2..kept], "run {start}..{end}");
+                total += kept - 2;
+            }
+        }
+        assert!(total > 0, "some candidates are kept");
+    }
 
     /// The cell-grid list holds exactly the pairs an O(N²) search finds.
     #[test]
