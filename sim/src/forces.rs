@@ -203,6 +203,11 @@ fn add_four_avx2(
 /// Scratch of one thread's [`boundary_pass`], kept between steps.
 #[derive(Clone, Debug, Default)]
 pub struct BoundaryScratch {
+    /// The list indices of the pairs reaching into the share, in the order
+    /// the pass computes them, found for the list build and share
+    /// `found_for` (they change only when either does).
+    found: Vec<u32>,
+    found_for: Option<(u64, std::ops::Range<usize>)>,
     pairs: Vec<[u32; 2]>,
     xi: Vec<f64>,
     xi_next: Vec<f64>,
@@ -211,6 +216,9 @@ pub struct BoundaryScratch {
 impl BoundaryScratch {
     /// Room for `pairs` pairs, so that a pass does not allocate.
     pub fn reserve(&mut self, pairs: usize) {
+        self.found.clear();
+        self.found.reserve(pairs);
+        self.found_for = None;
         self.pairs.clear();
         self.pairs.reserve(pairs);
         for v in [&mut self.xi, &mut self.xi_next] {
@@ -238,17 +246,33 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     scratch: &mut BoundaryScratch,
     pending: &mut [PendingSum],
 ) {
-    let BoundaryScratch { pairs, xi, xi_next } = scratch;
+    let BoundaryScratch {
+        found,
+        found_for,
+        pairs,
+        xi,
+        xi_next,
+    } = scratch;
+    // Which pairs reach in: a scan of the cross lists of every disc of the
+    // share (a thousand of them in the benchmark, 2-3 µs), once per list
+    // build and share instead of every step.
+    let wanted = Some((list.builds, share.clone()));
+    if *found_for != wanted {
+        found.clear();
+        for d in share.clone() {
+            found.extend(
+                list.cross_pairs(d)
+                    .iter()
+                    .filter(|&&p| (list.pairs[p as usize][0] as usize) < share.start),
+            );
+        }
+        *found_for = wanted;
+    }
     pairs.clear();
     xi.clear();
-    for d in share.clone() {
-        for &p in list.cross_pairs(d) {
-            let pair = list.pairs[p as usize];
-            if (pair[0] as usize) < share.start {
-                pairs.push(pair);
-                xi.push(list.xi[p as usize]);
-            }
-        }
+    for &p in found.iter() {
+        pairs.push(list.pairs[p as usize]);
+        xi.push(list.xi[p as usize]);
     }
     xi_next.clear();
     xi_next.resize(xi.len(), 0.0);
