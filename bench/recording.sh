@@ -23,12 +23,14 @@
 #   bash bench/recording.sh [THREADS…]           (default threads 1 2)
 #   RECORDING_SET="record.compression=0" bash bench/recording.sh    (scene overrides)
 #   STEP_RATE=/tmp/step_rate bash bench/recording.sh     (another build of step_rate)
+#   STEPS=131148 REPEATS=1 bash bench/recording.sh 1     (the whole collapse to rest:
+#                                   111.6 time units, 1116 frames, about 9 s a run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -ge 1 ]; then threads=("$@"); else threads=(1 2); fi
 rounds=${ROUNDS:-6}
 repeats=${REPEATS:-3}
-steps=11700
+steps=${STEPS:-11700}
 dir=${RECORDING_DIR:-out/recording-bench}
 mkdir -p "$dir"
 scene=data/scenes/bench-linear.toml
