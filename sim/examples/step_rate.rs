@@ -13,8 +13,9 @@
 //! checksums: bit-identical trajectories). With `STEP_RATE_WALLS=keep` in
 //! the environment the side walls stay (for the cost of wall work); with
 //! `STEP_RATE_WORK=on` the dissipated energy is summed every step (as
-//! recording does); with `STEP_RATE_FRAME_EVERY=K` a frame with its
-//! contacts is built every K steps (as the recorder builds them, not written);
+//! recording does); with `STEP_RATE_FRAME_EVERY=K` a frame is built every K
+//! steps as the recorder builds it on the simulation's thread (its contact
+//! records left to the writer's thread: their inputs copied), not written;
 //! with `STEP_RATE_RECORD=FILE.h5` each repeat is recorded into FILE.h5 by
 //! the recorder at the scene's collapse cadence (file creation and closing
 //! included in the time; `record.*` settings apply).
@@ -64,6 +65,7 @@ fn main() -> anyhow::Result<()> {
     let mut runs = Vec::new();
     let mut kept = 0;
     let mut frame = schemas::Frame::default();
+    let mut inputs = sim::snapshot::ContactInputs::default();
     for _ in 0..repeats {
         column.world = start.clone();
         let t = Instant::now();
@@ -87,8 +89,9 @@ fn main() -> anyhow::Result<()> {
                     recording += t.elapsed();
                 }
                 if frame_every > 0 && k % frame_every == 0 {
-                    sim::snapshot::fill_frame(w, 1, w.time, true, &mut frame);
-                    kept += frame.contacts.as_ref().map_or(0, |c| c.len());
+                    // The simulation thread's half, as the recorder builds it.
+                    sim::snapshot::fill_frame_deferred(w, 1, w.time, &mut frame, &mut inputs);
+                    kept += inputs.bytes();
                 }
             }
             Ok(())
@@ -146,7 +149,7 @@ fn main() -> anyhow::Result<()> {
         );
     }
     if frame_every > 0 {
-        println!("frames with contacts every {frame_every} steps ({kept} contacts in all)");
+        println!("frames every {frame_every} steps ({kept} bytes of contact inputs copied in all)");
     }
     if w.dissipated.normal_damping != 0.0 || w.dissipated.friction != 0.0 {
         let d = &w.dissipated;

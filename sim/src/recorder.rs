@@ -24,7 +24,7 @@ use schemas::{Frame, Provenance, RunSummary, StaticData, Status, WallInfo, Write
 
 use crate::column::{Column, Observer, Phase, PhaseOutcome, top};
 use crate::scene::{PhaseRecord, PhaseSettings, RecordSettings};
-use crate::snapshot::{fill_frame, frame_of};
+use crate::snapshot::{ContactInputs, ContactModel, complete_frame, fill_frame, fill_frame_deferred, frame_of};
 use crate::world::World;
 
 /// Frames that may wait for the writer, in bytes of frame data, before the
@@ -34,8 +34,17 @@ const QUEUE_BYTES: usize = 64 << 20;
 /// At most this many frames wait for the writer.
 const QUEUE_FRAMES: usize = 256;
 
+/// A frame on its way to the writer: with `inputs`, its contact records are
+/// still to be computed from them (on the writer's thread, see
+/// [`complete_frame`]).
+#[derive(Default)]
+struct FrameJob {
+    frame: Frame,
+    inputs: Option<ContactInputs>,
+}
+
 enum Message {
-    Frame(Box<Frame>),
+    Frame(Box<FrameJob>),
     Checkpoint(&'static str, Box<Frame>),
     /// The preparation lasted this long: move earlier frames' time origin.
     WallsRemoved(f64),
@@ -93,7 +102,7 @@ pub struct Recorder {
     sender: Option<Sender<Message>>,
     /// Frames the writer has written, sent back to be filled again (no
     /// allocation per frame on the simulation's thread).
-    spare: Receiver<Box<Frame>>,
+    spare: Receiver<Box<FrameJob>>,
     /// Frames sent and not yet written (the writer counts them down).
     queued: Arc<AtomicUsize>,
     /// When the oldest frame sent since the last hand-over was sent.
@@ -134,7 +143,8 @@ impl Recorder {
             ..WriteOptions::default()
         };
         let (sender, receiver) = channel::<Message>();
-        let (spare_tx, spare) = sync_channel::<Box<Frame>>(QUEUE_FRAMES);
+        let (spare_tx, spare) = sync_channel::<Box<FrameJob>>(QUEUE_FRAMES);
+        let model = ContactModel::of(&column.world);
         let queued = Arc::new(AtomicUsize::new(0));
         let thread_queued = queued.clone();
         let (ready_tx, ready_rx) = sync_channel::<Result<(), WriteError>>(1);
@@ -151,7 +161,7 @@ impl Recorder {
                         // frames are written in the idle class.
                         lower_priority();
                         let _ = ready_tx.send(Ok(()));
-                        write_loop(w, receiver, (spare_tx, &thread_queued), flush, &thread_failed)
+                        write_loop(w, &model, receiver, (spare_tx, &thread_queued), flush, &thread_failed)
                     }
                     Err(e) => {
                         let _ = ready_tx.send(Err(e));
@@ -212,14 +222,22 @@ impl Recorder {
             Phase::Preparation => schemas::Phase::Preparation,
             Phase::Collapse => schemas::Phase::Collapse,
         };
-        let mut frame = self.spare.try_recv().unwrap_or_default();
-        fill_frame(world, phase as u8, t, self.record.contacts, &mut frame);
+        let mut job = self.spare.try_recv().unwrap_or_default();
+        if self.record.contacts {
+            // The contact records are built on the writer's thread.
+            let inputs = job.inputs.get_or_insert_with(ContactInputs::default);
+            fill_frame_deferred(world, phase as u8, t, &mut job.frame, inputs);
+        } else {
+            fill_frame(world, phase as u8, t, false, &mut job.frame);
+            job.inputs = None;
+        }
         self.last_step = Some(world.steps);
         if self.queue_frames == 0 {
-            self.queue_frames = (QUEUE_BYTES / frame_bytes(&frame).max(1)).clamp(2, QUEUE_FRAMES);
+            let bytes = frame_bytes(&job.frame) + job.inputs.as_ref().map_or(0, |i| i.bytes());
+            self.queue_frames = (QUEUE_BYTES / bytes.max(1)).clamp(2, QUEUE_FRAMES);
         }
         self.queued.fetch_add(1, Ordering::SeqCst);
-        self.send(Message::Frame(frame));
+        self.send(Message::Frame(job));
         self.queued_since.get_or_insert_with(Instant::now);
         if self.queued.load(Ordering::SeqCst) >= self.queue_frames {
             self.hand_over();
@@ -367,12 +385,14 @@ fn frame_bytes(f: &Frame) -> usize {
 }
 
 /// The writer thread: writes what arrives (frames go back through `spare`
-/// once written, and are counted off `queued`), flushes when `flush` has
-/// passed since the last flush and something is unwritten, closes on Finish.
+/// once written, and are counted off `queued`; a frame's contact records
+/// are computed here first, with `model`), flushes when `flush` has passed
+/// since the last flush and something is unwritten, closes on Finish.
 fn write_loop(
     mut w: Writer,
+    model: &ContactModel,
     receiver: Receiver<Message>,
-    (spare, queued): (SyncSender<Box<Frame>>, &AtomicUsize),
+    (spare, queued): (SyncSender<Box<FrameJob>>, &AtomicUsize),
     flush: Duration,
     failed: &AtomicBool,
 ) -> Result<(), WriteError> {
@@ -395,10 +415,17 @@ fn write_loop(
                     ack = Some(reply);
                     Ok(())
                 }
-                Message::Frame(f) => {
-                    let written = if error.is_some() { Ok(()) } else { w.append(&f) };
+                Message::Frame(mut job) => {
+                    let written = if error.is_some() {
+                        Ok(())
+                    } else {
+                        if let Some(inputs) = &job.inputs {
+                            complete_frame(model, inputs, &mut job.frame);
+                        }
+                        w.append(&job.frame)
+                    };
                     queued.fetch_sub(1, Ordering::SeqCst);
-                    let _ = spare.try_send(f);
+                    let _ = spare.try_send(job);
                     written
                 }
                 _ if error.is_some() => Ok(()),

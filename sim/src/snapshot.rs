@@ -4,9 +4,10 @@
 
 use schemas::{Contacts, Frame, Observables, WallContacts};
 
-use crate::contact::{Dissipation, resolve};
+use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::{ElasticLaw, Law};
-use crate::world::{DissipatedEnergy, World, centre_distance};
+use crate::walls::{MAX_WALLS, Wall};
+use crate::world::{DissipatedEnergy, World};
 
 /// Relative margin under which a spring counts as sitting at the Coulomb
 /// cap: frames evaluate F_n at v(n+1), the step capped it with F_n at v½.
@@ -27,17 +28,138 @@ impl ElasticLaw for Law {
     }
 }
 
+/// What a world's contact records are computed with besides its state: the
+/// law, the contact constants and the disc radii. The recorder's writer
+/// thread keeps one, so that frames' contact records are built there
+/// ([`complete_frame`]) and not on the simulation's thread.
+#[derive(Clone, Debug)]
+pub struct ContactModel {
+    law: Law,
+    contact: ContactParams,
+    radius: Vec<f64>,
+}
+
+impl ContactModel {
+    pub fn of(world: &World) -> Self {
+        let s = world.settings();
+        ContactModel {
+            law: s.law,
+            contact: s.contact,
+            radius: world.discs.radius.clone(),
+        }
+    }
+}
+
 /// One contact resolved at the current state without advancing its spring:
 /// (F_n, F_t, sliding).
-fn evaluate(world: &World, overlap: f64, approach: f64, spring: f64) -> (f64, f64, u8) {
-    let s = world.settings();
+fn evaluate((law, contact): (&Law, &ContactParams), overlap: f64, approach: f64, spring: f64) -> (f64, f64, u8) {
     let mut xi = spring;
     let mut work = Dissipation::default();
-    let (f, _) = resolve::<Law, true, false>(&s.law, &s.contact, overlap, approach, 0.0, &mut xi, 0.0, &mut work);
-    let cap = s.contact.friction * f.normal.abs();
-    let sliding =
-        s.contact.friction > 0.0 && s.contact.tangential_stiffness * spring.abs() >= cap * (1.0 - SLIDING_MARGIN);
+    let (f, _) = resolve::<Law, true, false>(law, contact, overlap, approach, 0.0, &mut xi, 0.0, &mut work);
+    let cap = contact.friction * f.normal.abs();
+    let sliding = contact.friction > 0.0 && contact.tangential_stiffness * spring.abs() >= cap * (1.0 - SLIDING_MARGIN);
     (f.normal, f.tangential, u8::from(sliding))
+}
+
+/// The pairs, springs and walls of a world at a frame: with the frame's disc
+/// positions and velocities and the [`ContactModel`], all its contact
+/// records are computed from them (copies, so that the writer thread can).
+#[derive(Clone, Debug, Default)]
+pub struct ContactInputs {
+    pairs: Vec<[u32; 2]>,
+    springs: Vec<f64>,
+    walls: Vec<Wall>,
+    wall_springs: Vec<[f64; MAX_WALLS]>,
+}
+
+impl ContactInputs {
+    /// Bytes held (for sizing the recorder's queue).
+    pub fn bytes(&self) -> usize {
+        16 * self.pairs.len() + 8 * MAX_WALLS * self.wall_springs.len()
+    }
+}
+
+/// The borrowed form of [`ContactInputs`]: a world's own, or a copy's.
+#[derive(Clone, Copy)]
+struct ContactSources<'a> {
+    pairs: &'a [[u32; 2]],
+    springs: &'a [f64],
+    walls: &'a [Wall],
+    wall_springs: &'a [[f64; MAX_WALLS]],
+}
+
+impl ContactInputs {
+    fn sources(&self) -> ContactSources<'_> {
+        ContactSources {
+            pairs: &self.pairs,
+            springs: &self.springs,
+            walls: &self.walls,
+            wall_springs: &self.wall_springs,
+        }
+    }
+}
+
+impl World {
+    fn contact_sources(&self) -> ContactSources<'_> {
+        ContactSources {
+            pairs: &self.list().pairs,
+            springs: &self.list().xi,
+            walls: &self.walls,
+            wall_springs: &self.wall_xi,
+        }
+    }
+}
+
+/// The contacts (δ > 0) of `sources` at disc positions and velocities `p`
+/// and `v` (interleaved) with their forces as the next force evaluation would
+/// give them, and their tangential springs, into `c` and `w` (their buffers
+/// reused).
+fn records_into(
+    model: (&Law, &ContactParams, &[f64]),
+    (p, v): (&[f64], &[f64]),
+    sources: ContactSources,
+    c: &mut Contacts,
+    w: &mut WallContacts,
+) {
+    let (law, contact, r) = model;
+    c.clear();
+    for (pair, &spring) in sources.pairs.iter().zip(sources.springs) {
+        let (i, j) = (pair[0] as usize, pair[1] as usize);
+        let (dx, dy) = (p[2 * i] - p[2 * j], p[2 * i + 1] - p[2 * j + 1]);
+        let dist = (dx * dx + dy * dy).sqrt();
+        let overlap = r[i] + r[j] - dist;
+        if overlap <= 0.0 {
+            continue;
+        }
+        let (nx, ny) = (dx / dist, dy / dist);
+        let approach = -((v[2 * i] - v[2 * j]) * nx + (v[2 * i + 1] - v[2 * j + 1]) * ny);
+        let (fnorm, ftan, sliding) = evaluate((law, contact), overlap, approach, spring);
+        c.pair.push([i as u32, j as u32]);
+        c.normal_force.push(fnorm);
+        c.tangential_force.push(ftan);
+        c.overlap.push(overlap);
+        c.tangential_spring.push(spring);
+        c.sliding.push(sliding);
+    }
+    w.clear();
+    for (k, wall) in sources.walls.iter().enumerate().filter(|(_, w)| w.active) {
+        for i in 0..r.len() {
+            let overlap = wall.overlap(p[2 * i], p[2 * i + 1], r[i]);
+            if overlap <= 0.0 {
+                continue;
+            }
+            let approach = -(v[2 * i] * wall.normal[0] + v[2 * i + 1] * wall.normal[1]);
+            let spring = sources.wall_springs[i][k];
+            let (fnorm, ftan, sliding) = evaluate((law, contact), overlap, approach, spring);
+            w.disc.push(i as u32);
+            w.wall.push(k as u8);
+            w.normal_force.push(fnorm);
+            w.tangential_force.push(ftan);
+            w.overlap.push(overlap);
+            w.tangential_spring.push(spring);
+            w.sliding.push(sliding);
+        }
+    }
 }
 
 impl World {
@@ -75,53 +197,19 @@ impl World {
     /// their tangential springs.
     pub fn contact_records(&self) -> (Contacts, WallContacts) {
         let (mut c, mut w) = (Contacts::default(), WallContacts::default());
-        self.contact_records_into(&self.disc_velocities_now(), &mut c, &mut w);
-        (c, w)
-    }
-
-    /// [`World::contact_records`] with the disc velocities given
-    /// (interleaved), into `c` and `w` (their buffers reused).
-    fn contact_records_into(&self, v: &[f64], c: &mut Contacts, w: &mut WallContacts) {
         let (x, y) = self.disc_positions();
-        let r = &self.discs.radius;
-        c.clear();
-        for (p, &spring) in self.list.pairs.iter().zip(&self.list.xi) {
-            let (i, j) = (p[0] as usize, p[1] as usize);
-            let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
-            let dist = centre_distance(x, y, i, j);
-            let overlap = r[i] + r[j] - dist;
-            if overlap <= 0.0 {
-                continue;
-            }
-            let (nx, ny) = (dx / dist, dy / dist);
-            let approach = -((v[2 * i] - v[2 * j]) * nx + (v[2 * i + 1] - v[2 * j + 1]) * ny);
-            let (fnorm, ftan, sliding) = evaluate(self, overlap, approach, spring);
-            c.pair.push([i as u32, j as u32]);
-            c.normal_force.push(fnorm);
-            c.tangential_force.push(ftan);
-            c.overlap.push(overlap);
-            c.tangential_spring.push(spring);
-            c.sliding.push(sliding);
-        }
-        w.clear();
-        for (k, wall) in self.walls.iter().enumerate().filter(|(_, w)| w.active) {
-            for i in 0..r.len() {
-                let overlap = wall.overlap(x[i], y[i], r[i]);
-                if overlap <= 0.0 {
-                    continue;
-                }
-                let approach = -(v[2 * i] * wall.normal[0] + v[2 * i + 1] * wall.normal[1]);
-                let spring = self.wall_xi[i][k];
-                let (fnorm, ftan, sliding) = evaluate(self, overlap, approach, spring);
-                w.disc.push(i as u32);
-                w.wall.push(k as u8);
-                w.normal_force.push(fnorm);
-                w.tangential_force.push(ftan);
-                w.overlap.push(overlap);
-                w.tangential_spring.push(spring);
-                w.sliding.push(sliding);
-            }
-        }
+        let mut p = Vec::new();
+        interleave_into(x, y, &mut p);
+        let s = self.settings();
+        let model = (&s.law, &s.contact, &self.discs.radius[..]);
+        records_into(
+            model,
+            (&p, &self.disc_velocities_now()),
+            self.contact_sources(),
+            &mut c,
+            &mut w,
+        );
+        (c, w)
     }
 
     /// Puts the dynamic state of `f` into this world (built from the same
@@ -239,33 +327,54 @@ pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
 /// [`frame_of`] into `f`, reusing its buffers (a recycled frame: no
 /// allocation once the buffers have grown to the run's sizes).
 pub fn fill_frame(world: &World, phase: u8, time: f64, contacts: bool, f: &mut Frame) {
+    fill_state(world, phase, time, f);
+    if contacts {
+        let s = world.settings();
+        let model = (&s.law, &s.contact, &world.discs.radius[..]);
+        add_contacts(model, world.contact_sources(), f);
+    } else {
+        f.contacts = None;
+        f.wall_contacts = None;
+        f.observables.potential_elastic = world.elastic_energy();
+        f.observables.contacts = world.contact_count() as u64;
+    }
+}
+
+/// [`fill_frame`] with contacts in two halves: everything but the contact
+/// records now, and a copy of what they are computed from into `inputs`
+/// (copying the pairs and springs costs a tenth of computing the records),
+/// for [`complete_frame`] to finish on another thread.
+pub fn fill_frame_deferred(world: &World, phase: u8, time: f64, f: &mut Frame, inputs: &mut ContactInputs) {
+    fill_state(world, phase, time, f);
+    let sources = world.contact_sources();
+    let ContactInputs {
+        pairs,
+        springs,
+        walls,
+        wall_springs,
+    } = inputs;
+    copy_into(sources.pairs, pairs);
+    copy_into(sources.springs, springs);
+    walls.clone_from(&world.walls);
+    copy_into(sources.wall_springs, wall_springs);
+}
+
+/// The contact records, elastic energy and contact count of a frame filled
+/// by [`fill_frame_deferred`] with `inputs`: the frame is then the one
+/// [`fill_frame`] gives, to the bit.
+pub fn complete_frame(model: &ContactModel, inputs: &ContactInputs, f: &mut Frame) {
+    add_contacts((&model.law, &model.contact, &model.radius), inputs.sources(), f);
+}
+
+/// Everything of a frame but the contact records, the elastic energy and the
+/// contact count.
+fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
     let g = &world.grains;
     let (x, y) = world.disc_positions();
     interleave_into(x, y, &mut f.disc_position);
     world.disc_velocities_into(&mut f.disc_velocity);
     let kinetic = world.measure_kinetic();
     let d = world.dissipated;
-    let (elastic, count) = if contacts {
-        let c = f.contacts.get_or_insert_with(Contacts::default);
-        let w = f.wall_contacts.get_or_insert_with(WallContacts::default);
-        world.contact_records_into(&f.disc_velocity, c, w);
-        // Elastic energy and contact count from the records, in one pass.
-        let s = world.settings();
-        let kt = s.contact.tangential_stiffness;
-        let energy = |overlap: &[f64], spring: &[f64]| -> f64 {
-            overlap
-                .iter()
-                .zip(spring)
-                .map(|(&o, &x)| s.law.energy(o) + 0.5 * kt * x * x)
-                .sum()
-        };
-        let elastic = energy(&c.overlap, &c.tangential_spring) + energy(&w.overlap, &w.tangential_spring);
-        (elastic, (c.len() + w.len()) as u64)
-    } else {
-        f.contacts = None;
-        f.wall_contacts = None;
-        (world.elastic_energy(), world.contact_count() as u64)
-    };
     f.step = world.steps;
     f.time = time;
     f.phase = phase;
@@ -281,11 +390,32 @@ pub fn fill_frame(world: &World, phase: u8, time: f64, contacts: bool, f: &mut F
         kinetic_translation: kinetic.kinetic_translation,
         kinetic_rotation: kinetic.kinetic_rotation,
         potential_gravity: world.gravitational_energy(),
-        potential_elastic: elastic,
+        potential_elastic: 0.0,
         dissipated_damping: d.normal_damping,
         dissipated_friction: d.friction,
         dissipated_drag: d.drag,
         dissipated_wall_removal: d.wall_removal,
-        contacts: count,
+        contacts: 0,
     };
+}
+
+/// The contact records of `sources` at the frame's disc positions and
+/// velocities into the frame, with the elastic energy and the contact count
+/// they give (one pass over the records).
+fn add_contacts(model: (&Law, &ContactParams, &[f64]), sources: ContactSources, f: &mut Frame) {
+    let c = f.contacts.get_or_insert_with(Contacts::default);
+    let w = f.wall_contacts.get_or_insert_with(WallContacts::default);
+    records_into(model, (&f.disc_position, &f.disc_velocity), sources, c, w);
+    let (law, contact, _) = model;
+    let kt = contact.tangential_stiffness;
+    let energy = |overlap: &[f64], spring: &[f64]| -> f64 {
+        overlap
+            .iter()
+            .zip(spring)
+            .map(|(&o, &x)| law.energy(o) + 0.5 * kt * x * x)
+            .sum()
+    };
+    f.observables.potential_elastic =
+        energy(&c.overlap, &c.tangential_spring) + energy(&w.overlap, &w.tangential_spring);
+    f.observables.contacts = (c.len() + w.len()) as u64;
 }
