@@ -72,13 +72,6 @@ pub struct ContactInputs {
     wall_springs: Vec<[f64; MAX_WALLS]>,
 }
 
-impl ContactInputs {
-    /// Bytes held (for sizing the recorder's queue).
-    pub fn bytes(&self) -> usize {
-        16 * self.pairs.len() + 8 * MAX_WALLS * self.wall_springs.len()
-    }
-}
-
 /// The borrowed form of [`ContactInputs`]: a world's own, or a copy's.
 #[derive(Clone, Copy)]
 struct ContactSources<'a> {
@@ -89,6 +82,11 @@ struct ContactSources<'a> {
 }
 
 impl ContactInputs {
+    /// Bytes held (for sizing the recorder's queue).
+    pub fn bytes(&self) -> usize {
+        16 * self.pairs.len() + 8 * MAX_WALLS * self.wall_springs.len()
+    }
+
     fn sources(&self) -> ContactSources<'_> {
         ContactSources {
             pairs: &self.pairs,
