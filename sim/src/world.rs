@@ -146,7 +146,6 @@ pub struct World {
     grain_shares: Shares,
     disc_shares: Shares,
     settings: WorldSettings,
-    coefficients: Vec<Coefficients>,
     /// The kicks' coefficients, as arrays (see [`KickArrays`]).
     kick: KickArrays,
     pub(crate) list: NeighbourList,
@@ -184,7 +183,6 @@ impl World {
         let rod_path = discs.len() != grains.len();
         let n_discs = discs.len();
         let mut world = World {
-            coefficients: Vec::new(),
             kick: KickArrays::default(),
             list: NeighbourList::new(settings.skin),
             boundary: vec![BoundaryScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
@@ -258,10 +256,10 @@ impl World {
     pub fn set_dt(&mut self, dt: f64) {
         self.settings.dt = dt;
         let g = &self.grains;
-        self.coefficients = (0..g.len())
+        let coefficients: Vec<Coefficients> = (0..g.len())
             .map(|i| Coefficients::new(g.mass[i], g.inertia[i], g.drag[i], g.rotational_drag[i], dt))
             .collect();
-        self.kick = KickArrays::new(&self.coefficients);
+        self.kick = KickArrays::new(&coefficients);
     }
 
     /// Deactivates the wall called `name`; it exerts no force from the next
@@ -487,16 +485,12 @@ impl World {
             self.derive_discs();
         } else {
             let g = &self.grains;
-            for (i, s) in self.state.iter_mut().enumerate() {
-                *s = DiscState {
-                    x: g.x[i],
-                    y: g.y[i],
-                    vx: g.vx[i],
-                    vy: g.vy[i],
-                    omega: g.omega[i],
-                    radius: self.discs.radius[i],
-                };
-            }
+            pack_states(
+                &mut self.state,
+                (&g.x, &g.y),
+                (&g.vx, &g.vy, &g.omega),
+                &self.discs.radius,
+            );
         }
     }
 
@@ -771,7 +765,7 @@ impl World {
             Shared::new(&mut g.omega),
         );
         let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
-        let coeffs = &self.coefficients;
+        let kick = &self.kick;
         for_each_share(
             &mut self.grain_shares,
             n,
@@ -804,10 +798,11 @@ impl World {
                     fy[k] = sy + mass[gi] * gy;
                     tq[k] = st;
                     if KICK {
-                        let c = &coeffs[gi];
-                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], c.half_dt_over_mass, c.drag_after);
-                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], c.half_dt_over_mass, c.drag_after);
-                        w[k] = second_kick::<DRAG>(w[k], tq[k], c.half_dt_over_inertia, c.rot_drag_after);
+                        let (hm, da) = (kick.half_dt_over_mass[gi], kick.drag_after[gi]);
+                        let (hi, ra) = (kick.half_dt_over_inertia[gi], kick.rot_drag_after[gi]);
+                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], hm, da);
+                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm, da);
+                        w[k] = second_kick::<DRAG>(w[k], tq[k], hi, ra);
                     }
                 }
                 if KICK {
