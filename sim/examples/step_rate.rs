@@ -49,6 +49,10 @@ fn main() -> anyhow::Result<()> {
         column.world.remove_wall("left wall");
         column.world.remove_wall("right wall");
     }
+    if let Ok(every) = std::env::var("STEP_RATE_RENUMBER") {
+        column.world.renumber();
+        column.world.set_renumbering(every.parse()?);
+    }
     if std::env::var("STEP_RATE_WORK").as_deref() == Ok("on") {
         column.world.set_work_tracking(true);
     }

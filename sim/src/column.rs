@@ -285,6 +285,7 @@ impl Column {
     pub fn run(&mut self, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
         let start = Instant::now();
         let steps0 = self.world.steps;
+        self.renumber();
         let preparation = self.run_phase(Phase::Preparation, observer)?;
         self.collapse(Some(preparation), start, steps0, observer)
     }
@@ -303,6 +304,9 @@ impl Column {
         steps0: u64,
         observer: &mut dyn Observer,
     ) -> Result<Outcome, RunError> {
+        // Renumbered before anything is summed over the grains, so that a
+        // collapse continued from a recorded preparation sums as this one.
+        self.renumber();
         let initial_height = top(&self.world);
         self.world.remove_wall("left wall");
         self.world.remove_wall("right wall");
@@ -329,6 +333,13 @@ impl Column {
             times: self.world.times,
             neighbour_builds: self.world.list().builds,
         })
+    }
+
+    /// Renumbers the grains by position now and every
+    /// [`RENUMBER_EVERY_STEPS`] steps (see [`crate::numbering`]).
+    fn renumber(&mut self) {
+        self.world.renumber();
+        self.world.set_renumbering(RENUMBER_EVERY_STEPS);
     }
 
     fn run_phase(&mut self, phase: Phase, observer: &mut dyn Observer) -> Result<PhaseOutcome, RunError> {
@@ -385,6 +396,11 @@ impl Column {
         }
     }
 }
+
+/// Steps between two renumberings of the grains by position: often enough
+/// that flowing grains keep nearby numbers, rarely enough that its cost
+/// (about that of a neighbour-list build) stays small.
+pub const RENUMBER_EVERY_STEPS: u64 = 1000;
 
 /// The load a scene implies for the time-step choice.
 fn load_estimate(scene: &Scene, grains: &[GrainSpec], region_height: f64) -> LoadEstimate {

@@ -179,6 +179,108 @@ impl Discs {
     }
 }
 
+/// `v` reordered so that entry k is the old entry `order[k]`; `scratch`
+/// keeps the old buffer (no allocation once both have grown).
+pub(crate) fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
+    scratch.clear();
+    scratch.extend(order.iter().map(|&o| v[o as usize]));
+    std::mem::swap(v, scratch);
+}
+
+/// Buffers for [`renumber`], kept so that a renumbering allocates nothing
+/// once warm.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RenumberScratch {
+    pub f64s: Vec<f64>,
+    u32s: Vec<u32>,
+}
+
+/// Renumbers grains so that grain k is the old grain `grain_order[k]`, and
+/// their discs with them (each grain's discs stay contiguous, in their order
+/// along its axis): disc k is then the old disc `disc_order[k]`, which this
+/// fills.
+pub(crate) fn renumber(
+    g: &mut Grains,
+    d: &mut Discs,
+    grain_order: &[u32],
+    disc_order: &mut Vec<u32>,
+    s: &mut RenumberScratch,
+) {
+    disc_order.clear();
+    for &o in grain_order {
+        disc_order.extend(g.first_disc[o as usize]..g.first_disc[o as usize + 1]);
+    }
+    // Every field named, so that a new one cannot be forgotten here.
+    let Grains {
+        x,
+        y,
+        theta,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+        mass,
+        inertia,
+        drag,
+        rotational_drag,
+        first_disc,
+        reach,
+    } = g;
+    for v in [
+        x,
+        y,
+        theta,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+        mass,
+        inertia,
+        drag,
+        rotational_drag,
+        reach,
+    ] {
+        permute(v, grain_order, &mut s.f64s);
+    }
+    let Discs {
+        radius,
+        mass,
+        inertia,
+        grain,
+        offset,
+        x,
+        y,
+        fx,
+        fy,
+        torque,
+    } = d;
+    for v in [radius, mass, inertia, offset] {
+        permute(v, disc_order, &mut s.f64s);
+    }
+    // Derived per-disc state: present only on the rod path.
+    for v in [x, y, fx, fy, torque] {
+        if !v.is_empty() {
+            permute(v, disc_order, &mut s.f64s);
+        }
+    }
+    // The new first discs, and the new grain of each disc.
+    s.u32s.clear();
+    s.u32s.extend_from_slice(first_disc);
+    let old_first = &s.u32s;
+    first_disc.clear();
+    first_disc.push(0);
+    grain.clear();
+    for (k, &o) in grain_order.iter().enumerate() {
+        let count = old_first[o as usize + 1] - old_first[o as usize];
+        first_disc.push(first_disc[k] + count);
+        grain.extend(std::iter::repeat_n(k as u32, count as usize));
+    }
+}
+
 /// Builds the grain and disc arrays from specs. Drag follows MODEL.md §4:
 /// α_g = N_l·α, α_g,r = α_r·Σ (1 + |b_k|²).
 pub fn build(specs: &[GrainSpec], density: f64, drag: f64, rotational_drag: f64) -> (Grains, Discs) {

@@ -74,6 +74,32 @@ pub struct KickArrays {
 }
 
 impl KickArrays {
+    /// Reordered so that grain k's coefficients are those of old grain `order[k]`.
+    pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+        let KickArrays {
+            half_dt_over_mass,
+            drag_before,
+            half_dt_over_inertia,
+            rot_drag_before,
+            drag_after,
+            rot_drag_after,
+            drag_dt,
+            rot_drag_dt,
+        } = self;
+        for v in [
+            half_dt_over_mass,
+            drag_before,
+            half_dt_over_inertia,
+            rot_drag_before,
+            drag_after,
+            rot_drag_after,
+            drag_dt,
+            rot_drag_dt,
+        ] {
+            crate::grains::permute(v, order, scratch);
+        }
+    }
+
     pub fn new(coefficients: &[Coefficients]) -> Self {
         let field = |f: fn(&Coefficients) -> f64| coefficients.iter().map(f).collect();
         KickArrays {

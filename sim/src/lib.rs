@@ -10,6 +10,7 @@ pub mod grains;
 pub mod integrator;
 pub mod law;
 pub mod neighbour;
+pub mod numbering;
 
 pub mod par;
 pub mod team;

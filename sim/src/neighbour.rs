@@ -54,6 +54,8 @@ pub struct NeighbourList {
     old_pairs: Vec<[u32; 2]>,
     old_xi: Vec<f64>,
     old_start: Vec<u32>,
+    /// Pairs and springs being renumbered (see [`Self::renumber`]).
+    renumbered: Vec<([u32; 2], f64)>,
 }
 
 impl NeighbourList {
@@ -225,6 +227,35 @@ impl NeighbourList {
         self.ref_x.extend_from_slice(x);
         self.ref_y.clear();
         self.ref_y.extend_from_slice(y);
+    }
+
+    /// Renames disc `i` to `new_of_old[i]` in every pair, keeping each
+    /// pair's spring (ξ does not change sign when a pair's discs swap: the
+    /// normal and the tangent both turn over). The list then holds the old
+    /// pairs, for the history of the next build, which must follow at once
+    /// (the cross lists and reference positions are stale until then).
+    pub fn renumber(&mut self, new_of_old: &[u32]) {
+        self.renumbered.clear();
+        for (p, &xi) in self.pairs.iter().zip(&self.xi) {
+            let (a, b) = (new_of_old[p[0] as usize], new_of_old[p[1] as usize]);
+            self.renumbered.push(([a.min(b), a.max(b)], xi));
+        }
+        self.renumbered.sort_unstable_by_key(|&(p, _)| p);
+        let n = new_of_old.len();
+        self.pairs.clear();
+        self.xi.clear();
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for &(p, xi) in &self.renumbered {
+            self.pairs.push(p);
+            self.xi.push(xi);
+            self.start[p[0] as usize + 1] += 1;
+        }
+        for d in 0..n {
+            self.start[d + 1] += self.start[d];
+        }
+        self.ref_x.clear();
+        self.ref_y.clear();
     }
 
     /// After a force pass that wrote every pair's new spring into

@@ -27,19 +27,25 @@ pub fn write_final_state(path: &Path, world: &World) -> std::io::Result<()> {
     write_atomically(path, |f| {
         let header: Vec<&str> = schemas::FINAL_STATE_COLUMNS.iter().map(|(name, _)| *name).collect();
         writeln!(f, "{}", header.join(","))?;
-        let (x, y) = world.disc_positions();
+        // Rows in id order: row i is the disc of id i.
+        let p = world.disc_positions_by_id();
         let v = world.disc_velocities_now();
         let d = &world.discs;
-        for k in 0..d.len() {
+        let ids = world.numbering();
+        let mut internal_of = Vec::new();
+        crate::numbering::invert(&ids.disc_id, &mut internal_of);
+        for (i, &k) in internal_of.iter().enumerate() {
+            let k = k as usize;
             let g = d.grain[k] as usize;
             writeln!(
                 f,
-                "{k},{g},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}",
-                x[k],
-                y[k],
+                "{i},{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}",
+                ids.grain_id[g],
+                p[2 * i],
+                p[2 * i + 1],
                 d.radius[k],
-                v[2 * k],
-                v[2 * k + 1],
+                v[2 * i],
+                v[2 * i + 1],
                 world.grains.theta[g],
                 world.grains.omega[g]
             )?;

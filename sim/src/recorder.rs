@@ -23,6 +23,7 @@ use std::time::{Duration, Instant};
 use schemas::{Frame, Provenance, RunSummary, StaticData, Status, WallInfo, WriteError, WriteOptions, Writer};
 
 use crate::column::{Column, Observer, Phase, PhaseOutcome, top};
+use crate::numbering::by_id;
 use crate::scene::{PhaseRecord, PhaseSettings, RecordSettings};
 use crate::snapshot::{ContactInputs, ContactModel, complete_frame, fill_frame, fill_frame_deferred, frame_of};
 use crate::world::World;
@@ -54,18 +55,32 @@ enum Message {
     Finish(Status),
 }
 
-/// The static data of a world, as recorded.
+/// The static data of a world, as recorded (in id order).
 pub fn static_data(world: &World) -> StaticData {
     let d = &world.discs;
     let g = &world.grains;
+    let ids = world.numbering();
+    let by_disc = |v: &[f64]| {
+        let mut out = Vec::new();
+        by_id(&ids.disc_id, v, &mut out);
+        out
+    };
+    let by_grain = |v: &[f64]| {
+        let mut out = Vec::new();
+        by_id(&ids.grain_id, v, &mut out);
+        out
+    };
+    let grain_ids: Vec<u32> = d.grain.iter().map(|&k| ids.grain_id[k as usize]).collect();
+    let mut grain = Vec::new();
+    by_id(&ids.disc_id, &grain_ids, &mut grain);
     StaticData {
         discs_per_grain: (d.len() / g.len().max(1)) as u32,
-        radius: d.radius.clone(),
-        disc_mass: d.mass.clone(),
-        grain: d.grain.clone(),
-        body_offset: d.offset.clone(),
-        grain_mass: g.mass.clone(),
-        grain_inertia: g.inertia.clone(),
+        radius: by_disc(&d.radius),
+        disc_mass: by_disc(&d.mass),
+        grain,
+        body_offset: by_disc(&d.offset),
+        grain_mass: by_grain(&g.mass),
+        grain_inertia: by_grain(&g.inertia),
         walls: world
             .walls
             .iter()

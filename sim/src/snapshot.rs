@@ -6,6 +6,7 @@ use schemas::{Contacts, Frame, Observables, WallContacts};
 
 use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::{ElasticLaw, Law};
+use crate::numbering::{by_id, interleaved_by_id, invert};
 use crate::walls::{MAX_WALLS, Wall};
 use crate::world::{DissipatedEnergy, World};
 
@@ -42,10 +43,12 @@ pub struct ContactModel {
 impl ContactModel {
     pub fn of(world: &World) -> Self {
         let s = world.settings();
+        let mut radius = Vec::new();
+        by_id(&world.numbering().disc_id, &world.discs.radius, &mut radius);
         ContactModel {
             law: s.law,
             contact: s.contact,
-            radius: world.discs.radius.clone(),
+            radius,
         }
     }
 }
@@ -61,9 +64,10 @@ fn evaluate((law, contact): (&Law, &ContactParams), overlap: f64, approach: f64,
     (f.normal, f.tangential, u8::from(sliding))
 }
 
-/// The pairs, springs and walls of a world at a frame: with the frame's disc
-/// positions and velocities and the [`ContactModel`], all its contact
-/// records are computed from them (copies, so that the writer thread can).
+/// The pairs, springs and walls of a world at a frame, in the discs' ids:
+/// with the frame's disc positions and velocities and the [`ContactModel`],
+/// all its contact records are computed from them (copies, so that the
+/// writer thread can).
 #[derive(Clone, Debug, Default)]
 pub struct ContactInputs {
     pairs: Vec<[u32; 2]>,
@@ -93,17 +97,6 @@ impl ContactInputs {
             springs: &self.springs,
             walls: &self.walls,
             wall_springs: &self.wall_springs,
-        }
-    }
-}
-
-impl World {
-    fn contact_sources(&self) -> ContactSources<'_> {
-        ContactSources {
-            pairs: &self.list().pairs,
-            springs: &self.list().xi,
-            walls: &self.walls,
-            wall_springs: &self.wall_xi,
         }
     }
 }
@@ -170,40 +163,52 @@ impl World {
         (g.vx[gi] - g.omega[gi] * b * s, g.vy[gi] + g.omega[gi] * b * c)
     }
 
-    /// Velocities of every disc at the current state, interleaved (vx, vy).
+    /// Velocities of every disc at the current state, interleaved (vx, vy),
+    /// in id order.
     pub fn disc_velocities_now(&self) -> Vec<f64> {
         let mut v = Vec::new();
-        self.disc_velocities_into(&mut v);
+        self.disc_velocities_by_id(&mut v);
         v
     }
 
-    /// [`World::disc_velocities_now`] into `v` (its buffer reused).
-    fn disc_velocities_into(&self, v: &mut Vec<f64>) {
+    /// Disc positions interleaved (x, y), in id order.
+    pub fn disc_positions_by_id(&self) -> Vec<f64> {
+        let (x, y) = self.disc_positions();
+        let mut p = Vec::new();
+        interleaved_by_id(&self.numbering().disc_id, x, y, &mut p);
+        p
+    }
+
+    /// Velocities of every disc at the current state, interleaved (vx, vy)
+    /// and in id order, into `v` (its buffer reused).
+    fn disc_velocities_by_id(&self, v: &mut Vec<f64>) {
+        let id = &self.numbering().disc_id;
         if self.rod_path() {
             v.clear();
-            for k in 0..self.discs.len() {
+            v.resize(2 * self.discs.len(), 0.0);
+            for (k, &i) in id.iter().enumerate() {
                 let (vx, vy) = self.disc_velocity(k);
-                v.extend([vx, vy]);
+                v[2 * i as usize] = vx;
+                v[2 * i as usize + 1] = vy;
             }
         } else {
-            interleave_into(&self.grains.vx, &self.grains.vy, v);
+            interleaved_by_id(id, &self.grains.vx, &self.grains.vy, v);
         }
     }
 
     /// The contacts (δ > 0) at the current state with their forces as the
     /// next force evaluation would give them at the current velocities, and
     /// their tangential springs.
+    /// Discs by id, as in a frame.
     pub fn contact_records(&self) -> (Contacts, WallContacts) {
         let (mut c, mut w) = (Contacts::default(), WallContacts::default());
-        let (x, y) = self.disc_positions();
-        let mut p = Vec::new();
-        interleave_into(x, y, &mut p);
-        let s = self.settings();
-        let model = (&s.law, &s.contact, &self.discs.radius[..]);
+        let model = ContactModel::of(self);
+        let mut inputs = ContactInputs::default();
+        contact_inputs_into(self, &mut inputs);
         records_into(
-            model,
-            (&p, &self.disc_velocities_now()),
-            self.contact_sources(),
+            (&model.law, &model.contact, &model.radius),
+            (&self.disc_positions_by_id(), &self.disc_velocities_now()),
+            inputs.sources(),
             &mut c,
             &mut w,
         );
@@ -236,17 +241,22 @@ impl World {
         let (Some(contacts), Some(wall_contacts)) = (&f.contacts, &f.wall_contacts) else {
             return Err("the frame holds no contacts (their tangential springs are needed to continue exactly)".into());
         };
+        // The frame is in id order; internal grain k is grain id[k].
+        let id = self.numbering().grain_id.clone();
+        let mut internal_of = Vec::new();
+        invert(&self.numbering().disc_id, &mut internal_of);
         let g = &mut self.grains;
-        for i in 0..n {
-            g.x[i] = f.grain_position[2 * i];
-            g.y[i] = f.grain_position[2 * i + 1];
-            g.vx[i] = f.grain_velocity[2 * i];
-            g.vy[i] = f.grain_velocity[2 * i + 1];
-            g.theta[i] = f.grain_orientation[i];
-            g.omega[i] = f.grain_angular_velocity[i];
-            g.fx[i] = f.grain_force[2 * i];
-            g.fy[i] = f.grain_force[2 * i + 1];
-            g.torque[i] = f.grain_torque[i];
+        for (k, &i) in id.iter().enumerate() {
+            let i = i as usize;
+            g.x[k] = f.grain_position[2 * i];
+            g.y[k] = f.grain_position[2 * i + 1];
+            g.vx[k] = f.grain_velocity[2 * i];
+            g.vy[k] = f.grain_velocity[2 * i + 1];
+            g.theta[k] = f.grain_orientation[i];
+            g.omega[k] = f.grain_angular_velocity[i];
+            g.fx[k] = f.grain_force[2 * i];
+            g.fy[k] = f.grain_force[2 * i + 1];
+            g.torque[k] = f.grain_torque[i];
         }
         for (w, &on) in self.walls.iter_mut().zip(&f.walls_active) {
             w.active = on != 0;
@@ -261,7 +271,8 @@ impl World {
             if i >= nd || j >= nd {
                 return Err(format!("contact ({i}, {j}) names a disc beyond the {nd} discs"));
             }
-            match self.list.find(i, j) {
+            let (a, b) = (internal_of[i] as usize, internal_of[j] as usize);
+            match self.list.find(a.min(b), a.max(b)) {
                 Some(k) => self.list.xi[k] = if friction { spring } else { 0.0 },
                 None => {
                     return Err(format!(
@@ -283,7 +294,7 @@ impl World {
             if d >= nd || k >= self.walls.len() {
                 return Err(format!("wall contact ({d}, wall {k}) is out of range"));
             }
-            self.wall_xi[d][k] = if friction { spring } else { 0.0 };
+            self.wall_xi[internal_of[d] as usize][k] = if friction { spring } else { 0.0 };
         }
         self.steps = f.step;
         let o = &f.observables;
@@ -298,20 +309,28 @@ impl World {
     }
 }
 
-/// (x0, y0, x1, y1, …) from the columns `a` and `b`, into `out`.
-fn interleave_into(a: &[f64], b: &[f64], out: &mut Vec<f64>) {
-    out.clear();
-    out.resize(2 * a.len(), 0.0);
-    for ((xy, &x), &y) in out.chunks_exact_mut(2).zip(a).zip(b) {
-        xy[0] = x;
-        xy[1] = y;
-    }
-}
-
-/// `src` into `out` (its buffer reused).
-fn copy_into<T: Copy>(src: &[T], out: &mut Vec<T>) {
-    out.clear();
-    out.extend_from_slice(src);
+/// What a world's contact records are computed from, in the discs' ids,
+/// into `inputs` (its buffers reused): each pair (i, j) named by its discs'
+/// ids, i < j (its spring unchanged: see [`crate::neighbour::NeighbourList::renumber`]),
+/// and the wall springs in id order.
+fn contact_inputs_into(world: &World, inputs: &mut ContactInputs) {
+    let id = &world.numbering().disc_id;
+    let list = world.list();
+    let ContactInputs {
+        pairs,
+        springs,
+        walls,
+        wall_springs,
+    } = inputs;
+    pairs.clear();
+    pairs.extend(list.pairs.iter().map(|p| {
+        let (a, b) = (id[p[0] as usize], id[p[1] as usize]);
+        [a.min(b), a.max(b)]
+    }));
+    springs.clear();
+    springs.extend_from_slice(&list.xi);
+    walls.clone_from(&world.walls);
+    by_id(id, &world.wall_xi, wall_springs);
 }
 
 /// The world's state as a frame at `time` of phase `phase` (contacts and
@@ -325,12 +344,12 @@ pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
 /// [`frame_of`] into `f`, reusing its buffers (a recycled frame: no
 /// allocation once the buffers have grown to the run's sizes).
 pub fn fill_frame(world: &World, phase: u8, time: f64, contacts: bool, f: &mut Frame) {
-    fill_state(world, phase, time, f);
     if contacts {
-        let s = world.settings();
-        let model = (&s.law, &s.contact, &world.discs.radius[..]);
-        add_contacts(model, world.contact_sources(), f);
+        let mut inputs = ContactInputs::default();
+        fill_frame_deferred(world, phase, time, f, &mut inputs);
+        complete_frame(&ContactModel::of(world), &inputs, f);
     } else {
+        fill_state(world, phase, time, f);
         f.contacts = None;
         f.wall_contacts = None;
         f.observables.potential_elastic = world.elastic_energy();
@@ -344,17 +363,7 @@ pub fn fill_frame(world: &World, phase: u8, time: f64, contacts: bool, f: &mut F
 /// for [`complete_frame`] to finish on another thread.
 pub fn fill_frame_deferred(world: &World, phase: u8, time: f64, f: &mut Frame, inputs: &mut ContactInputs) {
     fill_state(world, phase, time, f);
-    let sources = world.contact_sources();
-    let ContactInputs {
-        pairs,
-        springs,
-        walls,
-        wall_springs,
-    } = inputs;
-    copy_into(sources.pairs, pairs);
-    copy_into(sources.springs, springs);
-    walls.clone_from(&world.walls);
-    copy_into(sources.wall_springs, wall_springs);
+    contact_inputs_into(world, inputs);
 }
 
 /// The contact records, elastic energy and contact count of a frame filled
@@ -368,20 +377,21 @@ pub fn complete_frame(model: &ContactModel, inputs: &ContactInputs, f: &mut Fram
 /// contact count.
 fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
     let g = &world.grains;
+    let id = &world.numbering().grain_id;
     let (x, y) = world.disc_positions();
-    interleave_into(x, y, &mut f.disc_position);
-    world.disc_velocities_into(&mut f.disc_velocity);
+    interleaved_by_id(&world.numbering().disc_id, x, y, &mut f.disc_position);
+    world.disc_velocities_by_id(&mut f.disc_velocity);
     let kinetic = world.measure_kinetic();
     let d = world.dissipated;
     f.step = world.steps;
     f.time = time;
     f.phase = phase;
-    interleave_into(&g.x, &g.y, &mut f.grain_position);
-    interleave_into(&g.vx, &g.vy, &mut f.grain_velocity);
-    copy_into(&g.theta, &mut f.grain_orientation);
-    copy_into(&g.omega, &mut f.grain_angular_velocity);
-    interleave_into(&g.fx, &g.fy, &mut f.grain_force);
-    copy_into(&g.torque, &mut f.grain_torque);
+    interleaved_by_id(id, &g.x, &g.y, &mut f.grain_position);
+    interleaved_by_id(id, &g.vx, &g.vy, &mut f.grain_velocity);
+    by_id(id, &g.theta, &mut f.grain_orientation);
+    by_id(id, &g.omega, &mut f.grain_angular_velocity);
+    interleaved_by_id(id, &g.fx, &g.fy, &mut f.grain_force);
+    by_id(id, &g.torque, &mut f.grain_torque);
     f.walls_active.clear();
     f.walls_active.extend(world.walls.iter().map(|w| u8::from(w.active)));
     f.observables = Observables {

@@ -16,6 +16,7 @@ use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
+use crate::numbering::{Numbering, invert, spatial_order};
 use crate::par::{Share, Shared, Shares, chunk_count, for_each_share};
 use crate::team::MAX_THREADS;
 use crate::walls::{MAX_WALLS, Wall};
@@ -160,6 +161,8 @@ pub struct World {
     block_totals: Vec<(ContactTotals, GrainTotals)>,
     disc_checks: Vec<ContactTotals>,
     grain_totals: Vec<GrainTotals>,
+    /// The ids of the grains and discs, by internal number.
+    numbering: Numbering,
     /// True when discs are derived from grains (some N_l > 1, or forced).
     rod_path: bool,
     /// Sum the dissipated energy every step.
@@ -194,6 +197,7 @@ impl World {
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
             near_walls: Vec::new(),
+            numbering: Numbering::identity(grains.len(), n_discs),
             grain_shares: Shares::new(settings.threads, grains.len(), GRAIN_CHUNK),
             disc_shares: Shares::new(settings.threads, n_discs, DISC_CHUNK),
             grains,
@@ -294,13 +298,73 @@ impl World {
         self.settings.drag > 0.0 || self.settings.rotational_drag > 0.0
     }
 
-    /// Advances one step of dt.
+    /// Advances one step of dt (and renumbers the grains after it when
+    /// [`World::set_renumbering`] asks).
     pub fn step(&mut self) -> Result<(), NumericalFailure> {
         match self.settings.law {
             Law::Wca(l) => self.step_with_law(l),
             Law::Linear(l) => self.step_with_law(l),
             Law::Hertz(l) => self.step_with_law(l),
+        }?;
+        let n = &self.numbering;
+        if n.every > 0 && self.steps >= n.steps_at_last + n.every {
+            self.renumber();
         }
+        Ok(())
+    }
+
+    /// Renumber the grains by position every `steps` steps after the last
+    /// [`World::renumber`] (0: only then). A schedule in steps, not in list
+    /// builds, keeps the trajectory independent of the skin.
+    pub fn set_renumbering(&mut self, steps: u64) {
+        self.numbering.every = steps;
+    }
+
+    /// The ids of the grains and discs by internal number: every array of
+    /// [`World::grains`] and [`World::discs`] is by internal number.
+    pub fn numbering(&self) -> &Numbering {
+        &self.numbering
+    }
+
+    /// Renumbers the grains by position ([`spatial_order`]) and rebuilds
+    /// the neighbour list keeping every spring: the same state under other
+    /// internal numbers. The order depends only on positions and ids, so a
+    /// run restored from a recorded frame renumbers as the recorded run did.
+    pub fn renumber(&mut self) {
+        // Cells of the largest diameter (not of the list's range: the
+        // order, and so the summation order, must not depend on the skin).
+        let cell = 2.0 * self.discs.radius.iter().copied().fold(0.0, f64::max);
+        let Numbering {
+            grain_id,
+            disc_id,
+            buffers: b,
+            ..
+        } = &mut self.numbering;
+        spatial_order(
+            &self.grains.x,
+            &self.grains.y,
+            grain_id,
+            cell,
+            &mut b.keys,
+            &mut b.grain_order,
+        );
+        grains::renumber(
+            &mut self.grains,
+            &mut self.discs,
+            &b.grain_order,
+            &mut b.disc_order,
+            &mut b.arrays,
+        );
+        self.kick.permute(&b.grain_order, &mut b.arrays.f64s);
+        grains::permute(&mut self.wall_xi, &b.disc_order, &mut b.walls);
+        grains::permute(grain_id, &b.grain_order, &mut b.ids);
+        grains::permute(disc_id, &b.disc_order, &mut b.ids);
+        invert(&b.disc_order, &mut b.inverse);
+        self.list.renumber(&b.inverse);
+        self.numbering.identity = self.numbering.grain_id.iter().enumerate().all(|(k, &i)| i == k as u32);
+        self.refresh_state();
+        self.rebuild_list(self.friction());
+        self.numbering.steps_at_last = self.steps;
     }
 
     fn step_with_law<L: ElasticLaw>(&mut self, law: L) -> Result<(), NumericalFailure> {
@@ -831,12 +895,13 @@ impl World {
     }
 
     fn check(&self, totals: GrainTotals) -> Result<(), NumericalFailure> {
-        let fail = |kind, grains| NumericalFailure {
+        // The grains named by their ids.
+        let fail = |kind, grains: Vec<u32>| NumericalFailure {
             step: self.steps,
             time: self.time,
             dt: self.settings.dt,
             kind,
-            grains,
+            grains: grains.iter().map(|&k| self.numbering.grain_id[k as usize]).collect(),
         };
         let ke = totals.kinetic_translation + totals.kinetic_rotation;
         if !ke.is_finite() {
@@ -892,8 +957,10 @@ impl World {
         idx
     }
 
-    /// The deepest overlap relative to its limit: (δ, limit, description, grains).
+    /// The deepest overlap relative to its limit: (δ, limit, description
+    /// naming the discs by id, grains by internal number).
     fn worst_overlap(&self) -> (f64, f64, String, Vec<u32>) {
+        let id = &self.numbering.disc_id;
         let law = self.settings.law;
         let (x, y) = self.disc_positions();
         let r = &self.discs.radius;
@@ -908,7 +975,7 @@ impl World {
                     overlap / limit,
                     overlap,
                     limit,
-                    format!("discs {i} and {j}"),
+                    format!("discs {} and {}", id[i], id[j]),
                     vec![grain[i], grain[j]],
                 );
             }
@@ -922,7 +989,7 @@ impl World {
                         overlap / limit,
                         overlap,
                         limit,
-                        format!("disc {i} and the {}", w.name),
+                        format!("disc {} and the {}", id[i], w.name),
                         vec![grain[i]],
                     );
                 }

@@ -147,7 +147,7 @@ fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) {
     assert!(compared > 40, "{compared} frames");
     let last = rec.frame(rec.frames() - 1, false).unwrap();
     assert!((rec.summary.runout.unwrap() - sim::column::runout(&column.world)).abs() == 0.0);
-    assert_eq!(last.disc_position[0], column.world.disc_positions().0[0]);
+    assert_eq!(last.disc_position[0], column.world.disc_positions_by_id()[0]);
     std::fs::remove_dir_all(dir).ok();
 }
 
