@@ -18,7 +18,10 @@
 //! records left to the writer's thread: their inputs copied), not written;
 //! with `STEP_RATE_RECORD=FILE.h5` each repeat is recorded into FILE.h5 by
 //! the recorder at the scene's collapse cadence (file creation and closing
-//! included in the time; `record.*` settings apply).
+//! included in the time; `record.*` settings apply). The grains are
+//! renumbered by position at the start and every 1000 steps, as in a
+//! collapse (`STEP_RATE_RENUMBER=STEPS` for another interval, `=off` for
+//! none).
 
 use std::path::Path;
 use std::time::Instant;
@@ -49,9 +52,17 @@ fn main() -> anyhow::Result<()> {
         column.world.remove_wall("left wall");
         column.world.remove_wall("right wall");
     }
-    if let Ok(every) = std::env::var("STEP_RATE_RENUMBER") {
-        column.world.renumber();
-        column.world.set_renumbering(every.parse()?);
+    // Renumbered as a collapse is, unless STEP_RATE_RENUMBER says otherwise.
+    match std::env::var("STEP_RATE_RENUMBER").as_deref() {
+        Ok("off") => {}
+        Ok(every) => {
+            column.world.renumber();
+            column.world.set_renumbering(every.parse()?);
+        }
+        Err(_) => {
+            column.world.renumber();
+            column.world.set_renumbering(sim::column::RENUMBER_EVERY_STEPS);
+        }
     }
     if std::env::var("STEP_RATE_WORK").as_deref() == Ok("on") {
         column.world.set_work_tracking(true);
@@ -117,13 +128,15 @@ fn main() -> anyhow::Result<()> {
     let n = w.discs.len() as f64;
     let rate = steps as f64 * n / seconds;
     let per = |d: std::time::Duration| d.as_secs_f64() / (steps as f64 * n) * 1e9;
-    let checksum = w
-        .grains
-        .x
-        .iter()
-        .chain(&w.grains.y)
-        .chain(&w.grains.vx)
-        .chain(&w.grains.omega)
+    // Over the grains in id order, so that a renumbering alone changes nothing.
+    let by_id = |v: &[f64]| {
+        let mut out = Vec::new();
+        sim::numbering::by_id(&w.numbering().grain_id, v, &mut out);
+        out
+    };
+    let checksum = [&w.grains.x, &w.grains.y, &w.grains.vx, &w.grains.omega]
+        .into_iter()
+        .flat_map(|v| by_id(v))
         .fold(0u64, |h, v| h.rotate_left(7) ^ v.to_bits());
     println!(
         "{} discs, {steps} steps, {threads} thread(s): median {:.3} s = {:.2} M particle-steps/s \

@@ -4,6 +4,8 @@
 //! for any thread count (the chunking never depends on it).
 
 use std::ops::Range;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use crate::team::{MAX_THREADS, Team};
@@ -42,6 +44,23 @@ impl<T> Shared<T> {
     }
 }
 
+/// A request that every pass run on the calling thread alone for a while,
+/// leaving the team's other cores to another thread of the process (the
+/// recorder's writer, which would otherwise take a core from one of the
+/// team's threads and keep the others waiting for it). Results are the
+/// same either way. Clones share the request.
+#[derive(Clone, Debug, Default)]
+pub struct Alone(Arc<AtomicBool>);
+
+impl Alone {
+    pub fn set(&self, on: bool) {
+        self.0.store(on, Ordering::Relaxed);
+    }
+    pub fn is_set(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
 /// Number of chunks of size `chunk` covering `n` items.
 pub fn chunk_count(n: usize, chunk: usize) -> usize {
     n.div_ceil(chunk)
@@ -60,6 +79,8 @@ pub struct Shares {
     unit: usize,
     busy: Vec<Duration>,
     passes: u32,
+    /// While set, passes run on one thread.
+    alone: Alone,
 }
 
 /// Passes between two moves of the share boundaries.
@@ -76,17 +97,24 @@ impl Shares {
             unit,
             busy: vec![Duration::ZERO; threads],
             passes: 0,
+            alone: Alone::default(),
         }
+    }
+
+    /// The shares, run on one thread while `alone` is set.
+    pub fn with_alone(mut self, alone: Alone) -> Self {
+        self.alone = alone;
+        self
     }
 
     /// The shares of a pass over `n` items in chunks of `chunk`, as chunk
     /// boundaries: thread k takes chunks `split[k]..split[k + 1]`. Returns
     /// the number of threads (1 when the pass is run on one: one thread
-    /// asked, one chunk, or shares made for another item count).
+    /// asked, one chunk, shares made for another item count, or [`Alone`] set).
     pub fn chunk_split(&self, n: usize, chunk: usize, split: &mut [usize]) -> usize {
         let threads = self.busy.len();
         let count = chunk_count(n, chunk);
-        if threads == 1 || count <= 1 || self.bounds[threads] != n {
+        if threads == 1 || count <= 1 || self.bounds[threads] != n || self.alone.is_set() {
             split[0] = 0;
             split[1] = count;
             return 1;

@@ -8,10 +8,12 @@
 //! writer runs in the idle scheduling class, on a core the simulation leaves
 //! free. When the simulation uses every core it gets almost no time, frames
 //! queue up, and once [`QUEUE_BYTES`] of them wait (or the oldest has waited
-//! half of `record.flush_seconds`) the simulation waits until the writer has
-//! written and flushed them all: a frame reaches the disk within
-//! `record.flush_seconds` either way. One hand-over per batch instead of one
-//! per frame: each stalls every thread of the step and wakes sleeping ones.
+//! half of `record.flush_seconds`) the simulation lends it a core: its passes
+//! run on one thread ([`Alone`]) until the writer has written and flushed them
+//! all. The simulation goes on at one thread's speed instead of stopping, and
+//! no thread of it waits for a core the writer took. Should the queue fill
+//! again while a core is lent, the simulation waits.
+//! A frame reaches the disk within `record.flush_seconds` either way.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -24,6 +26,7 @@ use schemas::{Frame, Provenance, RunSummary, StaticData, Status, WallInfo, Write
 
 use crate::column::{Column, Observer, Phase, PhaseOutcome, top};
 use crate::numbering::by_id;
+use crate::par::Alone;
 use crate::scene::{PhaseRecord, PhaseSettings, RecordSettings};
 use crate::snapshot::{ContactInputs, ContactModel, complete_frame, fill_frame, fill_frame_deferred, frame_of};
 use crate::world::World;
@@ -52,6 +55,9 @@ enum Message {
     Summary(RunSummary),
     /// Reply once everything sent before is written and flushed.
     Sync(SyncSender<()>),
+    /// Clear the [`Alone`] request once everything sent before is written
+    /// and flushed.
+    Lend,
     Finish(Status),
 }
 
@@ -138,6 +144,9 @@ pub struct Recorder {
     origin_at_removal: bool,
     stop: Arc<AtomicBool>,
     failed: Arc<AtomicBool>,
+    /// Set while the writer catches up: the simulation runs on one thread
+    /// and leaves it the other cores.
+    alone: Alone,
 }
 
 impl Recorder {
@@ -165,6 +174,8 @@ impl Recorder {
         let (ready_tx, ready_rx) = sync_channel::<Result<(), WriteError>>(1);
         let failed = Arc::new(AtomicBool::new(false));
         let flush = Duration::from_secs_f64(settings.flush_seconds);
+        let alone = column.world.alone();
+        let thread_alone = alone.clone();
         let thread_path = path.to_path_buf();
         let thread_failed = failed.clone();
         let thread = std::thread::Builder::new()
@@ -176,7 +187,17 @@ impl Recorder {
                         // frames are written in the idle class.
                         lower_priority();
                         let _ = ready_tx.send(Ok(()));
-                        write_loop(w, &model, receiver, (spare_tx, &thread_queued), flush, &thread_failed)
+                        let r = write_loop(
+                            w,
+                            &model,
+                            receiver,
+                            (spare_tx, &thread_queued),
+                            flush,
+                            &thread_failed,
+                            &thread_alone,
+                        );
+                        thread_alone.set(false);
+                        r
                     }
                     Err(e) => {
                         let _ = ready_tx.send(Err(e));
@@ -215,6 +236,7 @@ impl Recorder {
             origin_at_removal: false,
             stop,
             failed,
+            alone,
         })
     }
 
@@ -259,11 +281,20 @@ impl Recorder {
         }
     }
 
-    /// Waits until the writer has written and flushed every frame sent
-    /// (nothing to wait for when it has kept up: it flushes on its own).
+    /// Lets the writer catch up with every frame sent (nothing to do when
+    /// it has kept up: it flushes on its own): the simulation goes on, on
+    /// one thread ([`Alone`]), until the writer has written and flushed
+    /// them, so that the writer has a core of its own and no thread of the
+    /// simulation waits for one it took. When the writer has not caught up
+    /// with the last such request yet, the simulation waits for it.
     fn hand_over(&mut self) {
         self.queued_since = None;
         if self.queued.load(Ordering::SeqCst) == 0 {
+            return;
+        }
+        if !self.alone.is_set() {
+            self.alone.set(true);
+            self.send(Message::Lend);
             return;
         }
         // A reply channel of its own: should the writer end without
@@ -410,6 +441,7 @@ fn write_loop(
     (spare, queued): (SyncSender<Box<FrameJob>>, &AtomicUsize),
     flush: Duration,
     failed: &AtomicBool,
+    alone: &Alone,
 ) -> Result<(), WriteError> {
     let mut last_flush = Instant::now();
     let mut dirty = false;
@@ -423,11 +455,16 @@ fn write_loop(
             }
         };
         let mut ack = None;
+        let mut lend = false;
         if let Some(m) = message {
             let result = match m {
                 Message::Finish(status) => break status,
                 Message::Sync(reply) => {
                     ack = Some(reply);
+                    Ok(())
+                }
+                Message::Lend => {
+                    lend = true;
                     Ok(())
                 }
                 Message::Frame(mut job) => {
@@ -448,13 +485,13 @@ fn write_loop(
                 Message::WallsRemoved(d) => w.set_origin_at_wall_removal(d),
                 Message::Summary(s) => w.write_summary(&s),
             };
-            dirty |= ack.is_none();
+            dirty |= ack.is_none() && !lend;
             if let Err(e) = result {
                 failed.store(true, Ordering::Relaxed);
                 error.get_or_insert(e);
             }
         }
-        if dirty && error.is_none() && (ack.is_some() || last_flush.elapsed() >= flush) {
+        if dirty && error.is_none() && (ack.is_some() || lend || last_flush.elapsed() >= flush) {
             if let Err(e) = w.flush() {
                 failed.store(true, Ordering::Relaxed);
                 error.get_or_insert(e);
@@ -466,6 +503,9 @@ fn write_loop(
         // flushed.
         if let Some(reply) = ack {
             let _ = reply.send(());
+        }
+        if lend {
+            alone.set(false);
         }
     };
     let status = match &error {

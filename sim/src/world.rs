@@ -17,7 +17,7 @@ use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::numbering::{Numbering, invert, spatial_order};
-use crate::par::{Share, Shared, Shares, chunk_count, for_each_share};
+use crate::par::{Alone, Share, Shared, Shares, chunk_count, for_each_share};
 use crate::team::MAX_THREADS;
 use crate::walls::{MAX_WALLS, Wall};
 
@@ -163,6 +163,8 @@ pub struct World {
     grain_totals: Vec<GrainTotals>,
     /// The ids of the grains and discs, by internal number.
     numbering: Numbering,
+    /// While set, every pass runs on the calling thread (see [`Alone`]).
+    alone: Alone,
     /// True when discs are derived from grains (some N_l > 1, or forced).
     rod_path: bool,
     /// Sum the dissipated energy every step.
@@ -185,6 +187,7 @@ impl World {
         let (grains, discs) = grains::build(specs, settings.density, settings.drag, settings.rotational_drag);
         let rod_path = discs.len() != grains.len();
         let n_discs = discs.len();
+        let alone = Alone::default();
         let mut world = World {
             kick: KickArrays::default(),
             list: NeighbourList::new(settings.skin),
@@ -198,8 +201,9 @@ impl World {
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
             near_walls: Vec::new(),
             numbering: Numbering::identity(grains.len(), n_discs),
-            grain_shares: Shares::new(settings.threads, grains.len(), GRAIN_CHUNK),
-            disc_shares: Shares::new(settings.threads, n_discs, DISC_CHUNK),
+            grain_shares: Shares::new(settings.threads, grains.len(), GRAIN_CHUNK).with_alone(alone.clone()),
+            disc_shares: Shares::new(settings.threads, n_discs, DISC_CHUNK).with_alone(alone.clone()),
+            alone,
             grains,
             discs,
             walls,
@@ -318,6 +322,12 @@ impl World {
     /// builds, keeps the trajectory independent of the skin.
     pub fn set_renumbering(&mut self, steps: u64) {
         self.numbering.every = steps;
+    }
+
+    /// The handle that makes every pass run on the calling thread while it
+    /// is set (the same results; see [`Alone`]). Shared by clones of the world.
+    pub fn alone(&self) -> Alone {
+        self.alone.clone()
     }
 
     /// The ids of the grains and discs by internal number: every array of
@@ -442,7 +452,7 @@ impl World {
             &self.discs.radius,
             &self.discs.grain,
             keep_history,
-            self.settings.threads,
+            if self.alone.is_set() { 1 } else { self.settings.threads },
         );
         near_walls(
             &self.walls,

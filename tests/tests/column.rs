@@ -85,6 +85,44 @@ fn shares_of_several_blocks_give_the_one_thread_result() {
     }
 }
 
+/// Switches the world's passes to one thread for 37 steps out of every 74,
+/// as the recorder does while its writer catches up.
+struct Toggling(u64);
+
+impl sim::column::Observer for Toggling {
+    fn stepped(&mut self, _phase: sim::column::Phase, _t: f64, world: &sim::World) {
+        self.0 += 1;
+        world.alone().set(self.0 % 74 < 37);
+    }
+}
+
+/// Passes run on one thread now and then (the recorder's [`sim::par::Alone`])
+/// give the same bits as the team all along and as one thread.
+#[test]
+fn passes_run_alone_now_and_then_give_the_same_result() {
+    let scene = |threads: usize| {
+        small(&[
+            "column.grains=640",
+            "column.half_width=8.0",
+            "preparation.duration=2.0",
+            "collapse.duration=3.0",
+            &format!("run.threads={threads}"),
+        ])
+    };
+    let (a, xa) = run_in_pool(scene(1), 1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let (b, xb, toggles) = pool.install(|| {
+        let mut c = Column::new(scene(2)).unwrap();
+        let mut toggling = Toggling(0);
+        let o = c.run(&mut toggling).unwrap();
+        let (x, y) = c.world.disc_positions();
+        (o, x.iter().chain(y).copied().collect::<Vec<_>>(), toggling.0 / 37)
+    });
+    assert!(toggles > 10, "{toggles} switches");
+    assert_eq!(xa, xb, "passes alone now and then changed the result");
+    assert_eq!(a.steps, b.steps);
+}
+
 /// A time step 40 times too large is caught as a numerical failure, with
 /// the step, time, grains and cause in the message; nothing non-finite is
 /// returned as a result.
