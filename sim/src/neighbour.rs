@@ -14,8 +14,9 @@
 //! reach into a share from an earlier one.
 
 /// Discs per block of the force pass (and the unit of the threads' shares
-/// of it). Grains are numbered row by row up the column, so few pairs
-/// cross from one block into another.
+/// of it). Column runs number the grains by position (see
+/// [`crate::numbering`]), so few pairs cross from one block into another.
+/// (64 was no faster at two threads and 3 % slower at one, 2026-12-16.)
 pub const DISCS_PER_BLOCK: usize = 128;
 
 use crate::par::{Shared, for_each_chunk};
