@@ -20,8 +20,6 @@ pub struct Numbering {
     pub every: u64,
     /// The step count at the last renumbering.
     pub steps_at_last: u64,
-    /// True while every internal number is its id.
-    pub identity: bool,
     pub(crate) buffers: Buffers,
 }
 
@@ -44,7 +42,6 @@ impl Numbering {
             disc_id: (0..discs as u32).collect(),
             every: 0,
             steps_at_last: 0,
-            identity: true,
             buffers: Buffers::default(),
         }
     }

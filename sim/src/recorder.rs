@@ -405,7 +405,7 @@ impl Drop for Recorder {
 /// Puts the calling (writer) thread in the idle scheduling class: it runs on
 /// cores the simulation leaves free instead of preempting a worker, which
 /// would stall every fork-join step of the force loop. Should the writer fall
-/// behind, the hand-over makes the simulation wait and frees a core for it.
+/// behind, the hand-over lends it a core (see [`Recorder::hand_over`]).
 fn lower_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: sched_setscheduler with pid 0 changes the calling thread only;

@@ -371,7 +371,6 @@ impl World {
         grains::permute(disc_id, &b.disc_order, &mut b.ids);
         invert(&b.disc_order, &mut b.inverse);
         self.list.renumber(&b.inverse);
-        self.numbering.identity = self.numbering.grain_id.iter().enumerate().all(|(k, &i)| i == k as u32);
         self.refresh_state();
         self.rebuild_list(self.friction());
         self.numbering.steps_at_last = self.steps;

@@ -63,20 +63,24 @@ fn determinism_for_a_seed_and_across_thread_counts() {
     assert_ne!(xa, xd);
 }
 
-/// A column of five force blocks (640 discs, 128 a block) on one, two and
-/// three threads: every share boundary has pairs reaching across it (each
-/// computed by both threads), and the results are the same bit for bit.
+/// A column of five force blocks (640 discs, 128 a block), short phases,
+/// on `threads` threads.
+fn five_blocks(threads: usize) -> Scene {
+    small(&[
+        "column.grains=640",
+        "column.half_width=8.0",
+        "preparation.duration=2.0",
+        "collapse.duration=3.0",
+        &format!("run.threads={threads}"),
+    ])
+}
+
+/// [`five_blocks`] on one, two and three threads: every share boundary has
+/// pairs reaching across it (each computed by both threads), and the
+/// results are the same bit for bit.
 #[test]
 fn shares_of_several_blocks_give_the_one_thread_result() {
-    let scene = |threads: usize| {
-        small(&[
-            "column.grains=640",
-            "column.half_width=8.0",
-            "preparation.duration=2.0",
-            "collapse.duration=3.0",
-            &format!("run.threads={threads}"),
-        ])
-    };
+    let scene = five_blocks;
     let (a, xa) = run_in_pool(scene(1), 1);
     for threads in [2, 3] {
         let (b, xb) = run_in_pool(scene(threads), threads);
@@ -100,15 +104,7 @@ impl sim::column::Observer for Toggling {
 /// give the same bits as the team all along and as one thread.
 #[test]
 fn passes_run_alone_now_and_then_give_the_same_result() {
-    let scene = |threads: usize| {
-        small(&[
-            "column.grains=640",
-            "column.half_width=8.0",
-            "preparation.duration=2.0",
-            "collapse.duration=3.0",
-            &format!("run.threads={threads}"),
-        ])
-    };
+    let scene = five_blocks;
     let (a, xa) = run_in_pool(scene(1), 1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let (b, xb, toggles) = pool.install(|| {
