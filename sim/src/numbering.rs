@@ -71,14 +71,16 @@ pub fn spatial_order(x: &[f64], y: &[f64], id: &[u32], cell: f64, keys: &mut Ord
         (x_min, x_max, y_min, y_max) = (0.0, 0.0, 0.0, 0.0);
     }
     let rows = y_max - y_min >= x_max - x_min;
-    // Cells along the minor axis, capped so that the key cannot overflow.
+    // At most 2^16 cells along each axis (far-flung grains share the last),
+    // so that the cell's number fits the key's high 32 bits.
+    const LAST_CELL: f64 = 65535.0;
     let inv = 1.0 / cell;
     let minor_span = if rows { x_max - x_min } else { y_max - y_min };
-    let minor_cells = ((minor_span * inv).min(1e6) as u64) + 1;
+    let minor_cells = ((minor_span * inv).min(LAST_CELL) as u64) + 1;
     let cell_of = |along: f64, lo: f64| -> u64 {
         let c = (along - lo) * inv;
         // NaN and negative map to 0, huge values saturate.
-        if c > 0.0 { (c.min(1e6)) as u64 } else { 0 }
+        if c > 0.0 { c.min(LAST_CELL) as u64 } else { 0 }
     };
     keys.clear();
     for (k, ((&xi, &yi), &idk)) in x.iter().zip(y).zip(id).enumerate() {
@@ -148,5 +150,11 @@ mod tests {
         let mut inverse = Vec::new();
         invert(&order, &mut inverse);
         assert_eq!(inverse, vec![2, 0, 1]);
+        // A grain flung far off comes last: its cell's number must not
+        // overflow the key's high bits (here row 411 848 of 20 857 cells
+        // would be 0 modulo 2^32 and sort first).
+        let (x, y) = (vec![20856.5, 0.5, 1.5], vec![411848.5, 0.5, 0.5]);
+        spatial_order(&x, &y, &[0, 1, 2], 1.0, &mut keys, &mut order);
+        assert_eq!(order, vec![1, 2, 0]);
     }
 }

@@ -342,7 +342,9 @@ pub fn frame_of(world: &World, phase: u8, time: f64, contacts: bool) -> Frame {
 }
 
 /// [`frame_of`] into `f`, reusing its buffers (a recycled frame: no
-/// allocation once the buffers have grown to the run's sizes).
+/// allocation once the buffers have grown to the run's sizes, except, with
+/// `contacts`, the contact inputs and radii in id order built for the
+/// records; the recorder builds those frames with [`fill_frame_deferred`]).
 pub fn fill_frame(world: &World, phase: u8, time: f64, contacts: bool, f: &mut Frame) {
     if contacts {
         let mut inputs = ContactInputs::default();
