@@ -10,7 +10,9 @@
 //! REPEATS times (default 5; any KEY=VALUE argument overrides the scene) from the same state and prints the median
 //! particle-steps per second, the per-phase breakdown of the median run,
 //! the neighbour-list builds, and a checksum of the final state (equal
-//! checksums: bit-identical trajectories). With `STEP_RATE_WALLS=keep` in
+//! checksums: bit-identical trajectories). With `STEP_RATE_WORK=alternate`
+//! work tracking is switched on and off every 50 steps and the two halves
+//! are timed apart (its cost within one run). With `STEP_RATE_WALLS=keep` in
 //! the environment the side walls stay (for the cost of wall work); with
 //! `STEP_RATE_WORK=on` the dissipated energy is summed every step (as
 //! recording does); with `STEP_RATE_FRAME_EVERY=K` a frame is built every K
@@ -67,6 +69,12 @@ fn main() -> anyhow::Result<()> {
     if std::env::var("STEP_RATE_WORK").as_deref() == Ok("on") {
         column.world.set_work_tracking(true);
     }
+    // Work tracking switched on and off every ALTERNATE steps (it does not
+    // change the trajectory), each half timed apart: the cost of tracking
+    // measured within one run, under the same disturbance.
+    const ALTERNATE: usize = 50;
+    let alternate = std::env::var("STEP_RATE_WORK").as_deref() == Ok("alternate");
+    let mut halves = [std::time::Duration::ZERO; 2];
     let frame_every: usize = match std::env::var("STEP_RATE_FRAME_EVERY") {
         Ok(v) => v.parse()?,
         Err(_) => 0,
@@ -97,7 +105,15 @@ fn main() -> anyhow::Result<()> {
         let w = &mut column.world;
         pool.install(|| -> anyhow::Result<()> {
             for k in 1..=steps {
-                w.step()?;
+                if alternate {
+                    let on = (k - 1) / ALTERNATE % 2 == 1;
+                    w.set_work_tracking(on);
+                    let t = Instant::now();
+                    w.step()?;
+                    halves[usize::from(on)] += t.elapsed();
+                } else {
+                    w.step()?;
+                }
                 if let Some(r) = recorder.as_mut() {
                     let t = Instant::now();
                     r.stepped(Phase::Collapse, w.time, w);
@@ -178,6 +194,14 @@ fn main() -> anyhow::Result<()> {
             d.friction.to_bits(),
             d.drag,
             d.drag.to_bits()
+        );
+    }
+    if alternate {
+        println!(
+            "work tracking, alternating every {ALTERNATE} steps: on/off {:.4} ({:.3} s on, {:.3} s off)",
+            halves[1].as_secs_f64() / halves[0].as_secs_f64(),
+            halves[1].as_secs_f64(),
+            halves[0].as_secs_f64()
         );
     }
     println!("checksum {checksum:016x}");

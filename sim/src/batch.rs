@@ -46,9 +46,18 @@ pub struct LaneForces {
     pub torque_i: [f64; BATCH],
     pub torque_j: [f64; BATCH],
     pub exceeded: [bool; BATCH],
-    pub damping_work: [f64; BATCH],
-    pub friction_work: [f64; BATCH],
+    /// With WORK: the work of each lane of the batch, the damping work
+    /// without its factor dt, the friction work without its factor ½κ_t.
+    pub damping_lane: [f64; BATCH],
+    pub friction_lane: [f64; BATCH],
+    /// Lane l holds the work of lanes l, l + 8, l + 16, … of every batch
+    /// so far: eight sums, one vector register's worth.
+    pub damping_work: [f64; WORK_LANES],
+    pub friction_work: [f64; WORK_LANES],
 }
+
+/// Sums of the dissipated work per batch (see [`LaneForces::damping_work`]).
+pub const WORK_LANES: usize = 8;
 
 impl Default for Lanes {
     fn default() -> Self {
@@ -75,20 +84,40 @@ impl Default for LaneForces {
             torque_i: [0.0; BATCH],
             torque_j: [0.0; BATCH],
             exceeded: [false; BATCH],
-            damping_work: [0.0; BATCH],
-            friction_work: [0.0; BATCH],
+            damping_lane: [0.0; BATCH],
+            friction_lane: [0.0; BATCH],
+            damping_work: [0.0; WORK_LANES],
+            friction_work: [0.0; WORK_LANES],
         }
+    }
+}
+
+/// One thread's lanes and lane forces, kept between blocks and steps: made
+/// anew for every block they were 8 KiB of stores before its first batch.
+/// Nothing is left over from an earlier batch: [`Lanes::gather`] resets
+/// every lane it does not fill to a pair that does not touch, and
+/// [`compute`] writes every output lane (the work lanes, which it adds to,
+/// are zeroed by [`for_each_batch`]).
+#[derive(Clone, Copy, Default)]
+pub struct BatchScratch {
+    lanes: Lanes,
+    forces: LaneForces,
+}
+
+impl std::fmt::Debug for BatchScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("BatchScratch")
     }
 }
 
 impl Lanes {
     /// Fills lanes 0..pairs.len() from the disc states; the other lanes
-    /// are reset to a pair that does not touch.
+    /// are reset to a pair of resting discs of zero radius that do not touch.
     #[inline(always)]
     pub fn gather(&mut self, state: &[DiscState], pairs: &[[u32; 2]], xi: &[f64]) {
         let len = pairs.len();
         debug_assert!(len <= BATCH && xi.len() == len);
-        self.xi[..len].copy_from_slice(xi);
+        copy_lanes(&mut self.xi[..len], xi);
         #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
         let start = {
             let whole = len - len % 8;
@@ -112,11 +141,17 @@ impl Lanes {
             self.wi[k] = a.omega;
             self.wj[k] = b.omega;
         }
+        // Every field, not just the geometry: the lanes are reused, and a
+        // lane's outputs must not depend on what an earlier batch left.
         for k in len..BATCH {
             self.dx[k] = 1.0;
             self.dy[k] = 0.0;
             self.ri[k] = 0.0;
             self.rj[k] = 0.0;
+            self.dvx[k] = 0.0;
+            self.dvy[k] = 0.0;
+            self.wi[k] = 0.0;
+            self.wj[k] = 0.0;
             self.xi[k] = 0.0;
         }
     }
@@ -200,9 +235,9 @@ impl Lanes {
 /// δ = r_i + r_j − |x_i − x_j|, F_n = f_el(δ) + β_n·δ̇ (clamped at zero when
 /// asked), ξ ← ξ + v_t·dt, F_t = −κ_t·ξ capped at μ·|F_n|. Lanes that do not
 /// touch get zero force and a forgotten spring (with WORK, its energy in
-/// `friction_work`). The work is added to `out`'s lanes, not stored; the
-/// damping work without its factor dt, which [`for_each_batch`] applies to
-/// the sum.
+/// `friction_work`). The work is added to `out`'s [`WORK_LANES`] sums, not
+/// stored; the damping work without its factor dt and the friction work
+/// without its factor ½κ_t, which [`for_each_batch`] applies to the sum.
 /// Every lane is computed, the unused lanes of a partial batch on the
 /// no-contact pair [`Lanes::gather`] leaves there (zero force, zero work):
 /// a loop of fixed length is vectorized whole, with WORK too, where a loop
@@ -222,7 +257,6 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     let beta = params.normal_damping;
     let mu = params.friction;
     let kt = params.tangential_stiffness;
-    let half_kt = 0.5 * kt;
     let clamp = params.clamp_attractive;
     for k in 0..BATCH {
         let (dx, dy) = (lanes.dx[k], lanes.dy[k]);
@@ -256,22 +290,41 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
             let sign = trial.signum();
             tangential = if sliding { -cap * sign } else { sticking };
             let spring = if sliding { sign * cap / kt } else { trial };
-            lanes.xi[k] = if contact { spring } else { 0.0 };
+            let spring = if contact { spring } else { 0.0 };
+            lanes.xi[k] = spring;
             if WORK {
-                // Sliding: ½κ_t·ξ_old² − ½κ_t·ξ² − F_t·v_t·dt, where
-                // ½κ_t·ξ² = −½F_t·ξ; without contact F_t is zero and this
-                // is the forgotten spring's ½κ_t·ξ_old²; sticking: zero.
-                let work = half_kt * old * old + tangential * (0.5 * spring - slip);
-                out.friction_work[k] += if contact & !sliding { 0.0 } else { work };
+                // In units of ½κ_t: sliding, ξ_old² − ξ² + 2·ξ·v_t·dt
+                // (½κ_t·ξ_old² − ½κ_t·ξ² − F_t·v_t·dt with F_t = −κ_t·ξ);
+                // without contact ξ is zero and this is the forgotten
+                // spring's ξ_old²; sticking: zero.
+                let work = old * old - spring * (spring - 2.0 * slip);
+                out.friction_lane[k] = if contact & !sliding { 0.0 } else { work };
             }
         }
         if WORK {
-            out.damping_work[k] += (normal - elastic) * approach;
+            out.damping_lane[k] = (normal - elastic) * approach;
         }
         out.fx[k] = normal * nx - tangential * ny;
         out.fy[k] = normal * ny + tangential * nx;
         out.torque_i[k] = -ai * tangential;
         out.torque_j[k] = -aj * tangential;
+    }
+    if WORK {
+        // Eight sums a batch, in registers, then added to `out`'s.
+        let mut damping = [0.0; WORK_LANES];
+        let mut friction = [0.0; WORK_LANES];
+        for v in 0..BATCH / WORK_LANES {
+            for l in 0..WORK_LANES {
+                damping[l] += out.damping_lane[v * WORK_LANES + l];
+                if FRICTION {
+                    friction[l] += out.friction_lane[v * WORK_LANES + l];
+                }
+            }
+        }
+        for l in 0..WORK_LANES {
+            out.damping_work[l] += damping[l];
+            out.friction_work[l] += friction[l];
+        }
     }
 }
 
@@ -292,22 +345,26 @@ pub fn for_each_batch<L, const FRICTION: bool, const WORK: bool, F>(
     pairs: &[[u32; 2]],
     xi: &[f64],
     xi_next: &mut [f64],
+    scratch: &mut BatchScratch,
     mut each: F,
 ) -> ContactTotals
 where
     L: ElasticLaw,
     F: FnMut(&[[u32; 2]], &LaneForces),
 {
-    let mut lanes = Lanes::default();
-    let mut forces = LaneForces::default();
+    let BatchScratch { lanes, forces } = scratch;
+    if WORK {
+        forces.damping_work = [0.0; WORK_LANES];
+        forces.friction_work = [0.0; WORK_LANES];
+    }
     let mut exceeded = [false; BATCH];
     assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
     for ((p, x), next) in pairs.chunks(BATCH).zip(xi.chunks(BATCH)).zip(xi_next.chunks_mut(BATCH)) {
         lanes.gather(state, p, x);
-        compute_fastest::<L, FRICTION, WORK>(law, params, dt, &mut lanes, &mut forces);
-        each(p, &forces);
+        compute_fastest::<L, FRICTION, WORK>(law, params, dt, lanes, forces);
+        each(p, forces);
         if FRICTION {
-            next.copy_from_slice(&lanes.xi[..next.len()]);
+            copy_lanes(next, &lanes.xi[..next.len()]);
         }
         // Padding lanes (beyond p.len()) touch nothing: no check, no work.
         for (e, &f) in exceeded.iter_mut().zip(&forces.exceeded) {
@@ -324,8 +381,26 @@ where
             totals.work.friction += f;
         }
         totals.work.normal_damping *= dt;
+        totals.work.friction *= 0.5 * params.tangential_stiffness;
     }
     totals
+}
+
+/// `dst` ← `src` (equal lengths, at most a batch) eight values at a time,
+/// inline: `copy_from_slice` of a length unknown at compile time is a call
+/// to `memcpy`, which took 2 % of a step for these few hundred bytes.
+#[inline(always)]
+fn copy_lanes(dst: &mut [f64], src: &[f64]) {
+    assert!(dst.len() == src.len());
+    let mut to = dst.chunks_exact_mut(8);
+    let mut from = src.chunks_exact(8);
+    for (d, s) in (&mut to).zip(&mut from) {
+        let s: &[f64; 8] = s.try_into().expect("chunks of eight");
+        d.copy_from_slice(s);
+    }
+    for (d, s) in to.into_remainder().iter_mut().zip(from.remainder()) {
+        *d = *s;
+    }
 }
 
 /// [`compute`] with the widest vector unit of this processor.

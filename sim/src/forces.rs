@@ -5,7 +5,7 @@
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
-use crate::batch::for_each_batch;
+use crate::batch::{BatchScratch, for_each_batch};
 use crate::contact::{ContactParams, Dissipation, resolve};
 use crate::law::ElasticLaw;
 use crate::neighbour::NeighbourList;
@@ -88,9 +88,10 @@ pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     (pairs, xi, xi_next): (&[[u32; 2]], &[f64], &mut [f64]),
     base: usize,
     pending: &mut [PendingSum],
+    scratch: &mut BatchScratch,
 ) -> ContactTotals {
     let share_end = (base + pending.len()) as u32;
-    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, |p, forces| {
+    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, scratch, |p, forces| {
         add_to_sums(forces, p, base, share_end, pending)
     })
 }
@@ -200,9 +201,11 @@ fn add_four_avx2(
     }
 }
 
-/// Scratch of one thread's [`boundary_pass`], kept between steps.
+/// Scratch of one thread's force pass, kept between steps: the lanes of
+/// its batches and the pairs of its [`boundary_pass`].
 #[derive(Clone, Debug, Default)]
 pub struct BoundaryScratch {
+    pub batch: BatchScratch,
     /// The list indices of the pairs reaching into the share, in the order
     /// the pass computes them, found for the list build and share
     /// `found_for` (they change only when either does).
@@ -236,7 +239,7 @@ impl BoundaryScratch {
 /// share's sums `pending`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
@@ -247,6 +250,7 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     pending: &mut [PendingSum],
 ) {
     let BoundaryScratch {
+        batch,
         found,
         found_for,
         pairs,
@@ -277,7 +281,8 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     xi_next.clear();
     xi_next.resize(xi.len(), 0.0);
     let base = share.start;
-    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, |p, forces| {
+    // Without WORK: the thread owning the first disc counts these pairs' work.
+    for_each_batch::<L, FRICTION, false, _>(law, params, dt, state, pairs, xi, xi_next, batch, |p, forces| {
         for (k, pair) in p.iter().enumerate() {
             let q = &mut pending[pair[1] as usize - base];
             q.fx -= forces.fx[k];

@@ -1127,13 +1127,13 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     // never overlap); shares, the blocks' pair ranges and the threads'
     // scratch are disjoint.
     let pending = unsafe { spending.range(discs.start..share.end) };
+    let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
     if k > 0 && discs.start == share.start {
-        let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
-        boundary_pass::<L, FRICTION, WORK>(law, params, dt, state, list, share, scratch, pending);
+        boundary_pass::<L, FRICTION>(law, params, dt, state, list, share, scratch, pending);
     }
     let xi_next = unsafe { sxi_next.range(pairs.clone()) };
     let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
-    block_pass::<L, FRICTION, WORK>(law, params, dt, state, pairs, discs.start, pending)
+    block_pass::<L, FRICTION, WORK>(law, params, dt, state, pairs, discs.start, pending, &mut scratch.batch)
 }
 
 /// The packed states of a chunk of discs from the arrays of their grains
@@ -1247,7 +1247,7 @@ fn drag_work_lanes(vx: &[f64], vy: &[f64], w: &[f64], drag_dt: &[f64], rot_drag_
 }
 
 /// Lanes of [`drag_work_lanes`].
-const DRAG_LANES: usize = 4;
+const DRAG_LANES: usize = 16;
 
 /// Σ ½·M·|V|², Σ ½·J·ω², max |V|² and max (|ω|·reach)² over grains
 /// (M, J, reach) at velocities (vx, vy, ω), summed in grain order. (Four
