@@ -37,8 +37,9 @@ pub struct Lanes {
 }
 
 /// What [`compute`] gives per lane: the force on i (−force on j), the
-/// torques about each centre, and (with WORK) the energy dissipated, added
-/// to what the lane held (so that a run of batches sums it lane by lane).
+/// torques about each centre, and (with WORK) the energy dissipated, per
+/// lane and added to eight running sums (so that a run of batches sums it
+/// in a fixed order).
 #[derive(Clone, Copy)]
 pub struct LaneForces {
     pub fx: [f64; BATCH],
