@@ -409,6 +409,8 @@ pub struct Writer {
     wall_contacts: Ragged,
     /// Frames written, for the sidecars.
     index: Vec<FrameIndex>,
+    /// The sidecars' text of the frames written, kept between flushes.
+    sidecars: crate::xdmf::Sidecars,
 }
 
 /// HDF5's metadata cache with evictions off: metadata reaches the disk only
@@ -647,6 +649,7 @@ impl Writer {
             contacts,
             wall_contacts,
             index: Vec::new(),
+            sidecars: crate::xdmf::Sidecars::default(),
         })
     }
 
@@ -849,7 +852,8 @@ impl Writer {
         })()
         .map_err(|e| self.error(e))?;
         if self.opts.sidecars {
-            crate::xdmf::write_sidecars(&self.path, &self.sidecar_info()).map_err(|e| WriteError {
+            let info = self.sidecar_info();
+            self.sidecars.write(&self.path, &info).map_err(|e| WriteError {
                 path: self.path.display().to_string(),
                 message: format!("sidecar: {e}"),
             })?;
