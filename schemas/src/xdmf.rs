@@ -157,8 +157,8 @@ pub struct Sidecars {
     /// The frames rendered, as they were then: should one have changed
     /// since (the time origin moves to wall removal), all are rendered anew.
     frames: Vec<FrameIndex>,
-    /// The text's discs, grains and discs per grain.
-    sizes: (usize, usize, usize),
+    /// The text's file name, discs, grains and discs per grain.
+    sizes: (String, usize, usize, usize),
     rendered: [Rendered; 2],
 }
 
@@ -170,7 +170,7 @@ impl Sidecars {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let sizes = (info.discs, info.grains, info.discs_per_grain);
+        let sizes = (name.clone(), info.discs, info.grains, info.discs_per_grain);
         let kept = self.frames.len();
         if sizes != self.sizes || info.frames.get(..kept) != Some(&self.frames[..]) {
             *self = Sidecars {
@@ -456,6 +456,10 @@ mod tests {
             assert!(b.0.contains("|11 0 0:1 1 1:1 6 2:12 6 2<"), "the grown frame count");
             assert!(b.1.contains("<DataItem Dimensions=\"120\""), "the grown contact rows");
             assert!(b.0.contains("<Time Value=\"-2e0\"/>"), "the moved origin");
+            // Kept text names its file: written for another, it is rendered anew.
+            let other = dir.join("other.h5");
+            sidecars.write(&other, &info(12, discs_per_grain, 2.0)).unwrap();
+            assert_eq!(read(&other).0.replace("other.h5", "whole.h5"), b.0);
         }
         std::fs::remove_dir_all(&dir).unwrap();
     }
