@@ -204,7 +204,7 @@ fn add_four_avx2(
 /// Scratch of one thread's force pass, kept between steps: the lanes of
 /// its batches and the pairs of its [`boundary_pass`].
 #[derive(Clone, Debug, Default)]
-pub struct BoundaryScratch {
+pub struct ForceScratch {
     pub batch: BatchScratch,
     /// The list indices of the pairs reaching into the share, in the order
     /// the pass computes them, found for the list build and share
@@ -216,7 +216,7 @@ pub struct BoundaryScratch {
     xi_next: Vec<f64>,
 }
 
-impl BoundaryScratch {
+impl ForceScratch {
     /// Room for `pairs` pairs, so that a pass does not allocate.
     pub fn reserve(&mut self, pairs: usize) {
         self.found.clear();
@@ -246,10 +246,10 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
     state: &[DiscState],
     list: &NeighbourList,
     share: std::ops::Range<usize>,
-    scratch: &mut BoundaryScratch,
+    scratch: &mut ForceScratch,
     pending: &mut [PendingSum],
 ) {
-    let BoundaryScratch {
+    let ForceScratch {
         batch,
         found,
         found_for,

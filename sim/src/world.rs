@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
 use crate::forces::{
-    BoundaryScratch, ContactTotals, DiscState, NearWall, PendingSum, block_pass, boundary_pass, disc_forces, near_walls,
+    ContactTotals, DiscState, ForceScratch, NearWall, PendingSum, block_pass, boundary_pass, disc_forces, near_walls,
 };
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
@@ -150,8 +150,9 @@ pub struct World {
     /// The kicks' coefficients, as arrays (see [`KickArrays`]).
     kick: KickArrays,
     pub(crate) list: NeighbourList,
-    /// Each thread's scratch for the pairs reaching into its share.
-    boundary: Vec<BoundaryScratch>,
+    /// Each thread's scratch of the force pass: its batch lanes and the
+    /// pairs reaching into its share.
+    force_scratch: Vec<ForceScratch>,
     /// Packed disc state the pair loop reads (v½ during a step).
     state: Vec<DiscState>,
     /// Per-disc sums of the force pass (see [`block_pass`]).
@@ -191,7 +192,7 @@ impl World {
         let mut world = World {
             kick: KickArrays::default(),
             list: NeighbourList::new(settings.skin),
-            boundary: vec![BoundaryScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
+            force_scratch: vec![ForceScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
             state: vec![DiscState::default(); n_discs],
             pending: vec![PendingSum::default(); n_discs],
             pair_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISCS_PER_BLOCK)],
@@ -462,7 +463,7 @@ impl World {
             &mut self.near_walls,
         );
         let cross = self.list.cross_count();
-        for b in &mut self.boundary {
+        for b in &mut self.force_scratch {
             b.reserve(cross);
         }
     }
@@ -641,7 +642,7 @@ impl World {
         let sums = (
             Shared::new(&mut self.list.xi_next),
             Shared::new(&mut self.pending),
-            Shared::new(&mut self.boundary),
+            Shared::new(&mut self.force_scratch),
         );
         let list = &self.list;
         for_each_share(
@@ -688,7 +689,7 @@ impl World {
         let sums = (
             Shared::new(&mut self.list.xi_next),
             Shared::new(&mut self.pending),
-            Shared::new(&mut self.boundary),
+            Shared::new(&mut self.force_scratch),
         );
         let list = &self.list;
         let g = &mut self.grains;
@@ -1109,14 +1110,14 @@ pub(crate) fn centre_distance(x: &[f64], y: &[f64], i: usize, j: usize) -> f64 {
 /// later share: the pairs reaching into the share from an earlier one
 /// first, see [`boundary_pass`]): forces summed into `pending`, new springs
 /// into the list's second buffer. `sums` are (new springs, per-disc sums,
-/// per-thread boundary scratch).
+/// per-thread force scratch).
 #[inline(always)]
 fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
     params: &ContactParams,
     dt: f64,
     (state, list): (&[DiscState], &NeighbourList),
-    (sxi_next, spending, sscratch): &(Shared<f64>, Shared<PendingSum>, Shared<BoundaryScratch>),
+    (sxi_next, spending, sscratch): &(Shared<f64>, Shared<PendingSum>, Shared<ForceScratch>),
     discs: Range<usize>,
     share: &Share,
 ) -> ContactTotals {
