@@ -81,6 +81,10 @@ pub struct Shares {
     passes: u32,
     /// While set, passes run on one thread.
     alone: Alone,
+    /// A pass's chunk split and busy times, kept between passes: arrays
+    /// for [`MAX_THREADS`] on the stack were 6 KiB to clear every pass.
+    pass_split: Vec<usize>,
+    pass_busy: Vec<Duration>,
 }
 
 /// Passes between two moves of the share boundaries.
@@ -98,6 +102,8 @@ impl Shares {
             busy: vec![Duration::ZERO; threads],
             passes: 0,
             alone: Alone::default(),
+            pass_split: vec![0; threads + 1],
+            pass_busy: vec![Duration::ZERO; threads],
         }
     }
 
@@ -170,10 +176,13 @@ where
     R: Send,
     F: Fn(Range<usize>, &Share) -> R + Sync,
 {
-    let mut split = [0; MAX_THREADS + 1];
+    // Taken and put back (a pass that panics leaves empty ones, refilled here).
+    let mut split = std::mem::take(&mut shares.pass_split);
+    split.resize(shares.busy.len() + 1, 0);
     let threads = shares.chunk_split(n, chunk, &mut split);
     let team = Team::get(threads);
     if threads == 1 || team.threads() != threads {
+        shares.pass_split = split;
         let whole = Share { index: 0, items: 0..n };
         return for_each_chunk(1, n, chunk, results, |r| f(r, &whole));
     }
@@ -188,7 +197,9 @@ where
         }
     };
     let shared = Shared::new(results);
-    let mut busy = [Duration::ZERO; MAX_THREADS];
+    let mut busy = std::mem::take(&mut shares.pass_busy);
+    busy.clear();
+    busy.resize(threads, Duration::ZERO);
     team.run_split(
         &split[..=threads],
         &|c| {
@@ -196,9 +207,11 @@ where
             let slot = unsafe { shared.range(c..c + 1) };
             slot[0] = f(range(c), &share_of(c));
         },
-        &mut busy[..threads],
+        &mut busy,
     );
-    shares.record(&busy[..threads]);
+    shares.record(&busy);
+    shares.pass_split = split;
+    shares.pass_busy = busy;
 }
 
 /// Runs `f` on every chunk of `0..n`, storing chunk c's result in
