@@ -89,22 +89,16 @@ impl NeighbourList {
     pub fn build(&mut self, x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], keep_history: bool, threads: usize) {
         let n = x.len();
         self.builds += 1;
-        let r_max = radius.iter().copied().fold(0.0, f64::max);
         // The grid spans the finite positions: a non-finite one (a step
         // about to fail its checks) must not make the grid infinite; it
         // lands in an edge cell and touches nothing.
-        let (mut x_min, mut x_max, mut y_min, mut y_max) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for i in 0..n {
-            if x[i].is_finite() && y[i].is_finite() {
-                x_min = x_min.min(x[i]);
-                x_max = x_max.max(x[i]);
-                y_min = y_min.min(y[i]);
-                y_max = y_max.max(y[i]);
-            }
-        }
-        if x_min > x_max {
-            (x_min, x_max, y_min, y_max) = (0.0, 0.0, 0.0, 0.0);
-        }
+        let Extents {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+            r_max,
+        } = extents(x, y, radius);
         // Cells at least as wide as the largest interaction range, enlarged
         // if a few far-flung discs would make the grid much larger than N.
         let mut cell = 2.0 * r_max + self.skin;
@@ -122,19 +116,20 @@ impl NeighbourList {
         let cells = nx * ny;
 
         // Counting sort of discs into cells.
+        // The cells in a loop of their own (vectorised), then the counts.
         self.cell_of.clear();
+        self.cell_of.resize(n, 0);
+        for (c, (&xi, &yi)) in self.cell_of.iter_mut().zip(x.iter().zip(y)) {
+            let cx = ((xi - x_min) * inv_cell) as usize;
+            let cy = ((yi - y_min) * inv_cell) as usize;
+            *c = (cy.min(ny - 1) * nx + cx.min(nx - 1)) as u32;
+        }
         self.cell_start.clear();
         self.cell_start.resize(cells + 1, 0);
-        for i in 0..n {
-            let cx = ((x[i] - x_min) * inv_cell) as usize;
-            let cy = ((y[i] - y_min) * inv_cell) as usize;
-            let c = (cy.min(ny - 1) * nx + cx.min(nx - 1)) as u32;
-            self.cell_of.push(c);
+        for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
-        for c in 0..cells {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
+        running_sum(&mut self.cell_start);
         self.cell_discs.clear();
         self.cell_discs.resize(n, 0);
         {
@@ -190,11 +185,9 @@ impl NeighbourList {
         for buffer in &self.chunks[..chunks] {
             self.pairs.extend_from_slice(&buffer.pairs);
             self.xi.extend_from_slice(&buffer.xi);
-            for &count in &buffer.counts {
-                let last = self.start[self.start.len() - 1];
-                self.start.push(last + count);
-            }
+            self.start.extend_from_slice(&buffer.counts);
         }
+        running_sum(&mut self.start);
 
         // Cross lists (pairs (i, d) with i in an earlier block), in pair
         // order: a counting sort by d of the cross pairs the chunks found.
@@ -205,9 +198,7 @@ impl NeighbourList {
                 self.cross_start[buffer.pairs[k as usize][1] as usize + 1] += 1;
             }
         }
-        for d in 0..n {
-            self.cross_start[d + 1] += self.cross_start[d];
-        }
+        running_sum(&mut self.cross_start);
         self.cross.clear();
         self.cross.resize(self.cross_start[n] as usize, 0);
         self.old_start.clear();
@@ -252,9 +243,7 @@ impl NeighbourList {
             self.xi.push(xi);
             self.start[p[0] as usize + 1] += 1;
         }
-        for d in 0..n {
-            self.start[d + 1] += self.start[d];
-        }
+        running_sum(&mut self.start);
         self.ref_x.clear();
         self.ref_y.clear();
     }
@@ -540,6 +529,78 @@ impl ChunkPairs {
     }
 }
 
+/// The box around the discs with finite positions (all zero when none
+/// is finite) and the largest radius.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Extents {
+    x_min: f64,
+    x_max: f64,
+    y_min: f64,
+    y_max: f64,
+    r_max: f64,
+}
+
+/// [`Extents`] of the discs, eight lanes at a time: one running minimum
+/// or maximum waits on each comparison before it.
+fn extents(x: &[f64], y: &[f64], radius: &[f64]) -> Extents {
+    const LANES: usize = 8;
+    let n = x.len();
+    let (x, y, radius) = (&x[..n], &y[..n], &radius[..n]);
+    let mut lo_x = [f64::INFINITY; LANES];
+    let mut hi_x = [f64::NEG_INFINITY; LANES];
+    let mut lo_y = [f64::INFINITY; LANES];
+    let mut hi_y = [f64::NEG_INFINITY; LANES];
+    let mut r = [0.0f64; LANES];
+    let mut take = |l: usize, i: usize| {
+        let (xi, yi) = (x[i], y[i]);
+        let finite = xi.is_finite() & yi.is_finite();
+        lo_x[l] = if finite & (xi < lo_x[l]) { xi } else { lo_x[l] };
+        hi_x[l] = if finite & (xi > hi_x[l]) { xi } else { hi_x[l] };
+        lo_y[l] = if finite & (yi < lo_y[l]) { yi } else { lo_y[l] };
+        hi_y[l] = if finite & (yi > hi_y[l]) { yi } else { hi_y[l] };
+        r[l] = if radius[i] > r[l] { radius[i] } else { r[l] };
+    };
+    let whole = n - n % LANES;
+    for k in (0..whole).step_by(LANES) {
+        for l in 0..LANES {
+            take(l, k + l);
+        }
+    }
+    for i in whole..n {
+        take(i - whole, i);
+    }
+    let fold = |lanes: &[f64; LANES], pick: fn(f64, f64) -> f64| lanes.iter().copied().reduce(pick).unwrap_or(0.0);
+    let e = Extents {
+        x_min: fold(&lo_x, f64::min),
+        x_max: fold(&hi_x, f64::max),
+        y_min: fold(&lo_y, f64::min),
+        y_max: fold(&hi_y, f64::max),
+        r_max: fold(&r, f64::max),
+    };
+    if e.x_min > e.x_max {
+        Extents {
+            x_min: 0.0,
+            x_max: 0.0,
+            y_min: 0.0,
+            y_max: 0.0,
+            ..e
+        }
+    } else {
+        e
+    }
+}
+
+/// Each count replaced by the sum of the counts up to it: the running
+/// total stays in a register (`a[k + 1] += a[k]` waits on the store of
+/// the element before, about five cycles an element).
+fn running_sum(counts: &mut [u32]) {
+    let mut total = 0u32;
+    for c in counts {
+        total += *c;
+        *c = total;
+    }
+}
+
 /// Whether pair (i, j) crosses from one block into a later one.
 #[inline(always)]
 fn is_cross(p: &[u32; 2]) -> bool {
@@ -561,6 +622,41 @@ pub fn max_displacement_squared(x: &[f64], y: &[f64], x0: &[f64], y0: &[f64]) ->
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    /// The lane-wise extents equal a plain running min and max over the
+    /// finite positions, for every count from 0 to 20 (whole lanes and
+    /// remainders), with non-finite positions mixed in; none finite gives
+    /// the zero box.
+    #[test]
+    fn extents_equal_the_plain_fold() {
+        let mut rng = Rng::new(5);
+        for n in 0..=20usize {
+            let mut x: Vec<f64> = (0..n).map(|_| rng.range(-3.0, 3.0)).collect();
+            let mut y: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 5.0)).collect();
+            let r: Vec<f64> = (0..n).map(|_| rng.range(0.1, 0.6)).collect();
+            for i in (0..n).step_by(7) {
+                x[i] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][i % 3];
+            }
+            if n > 4 {
+                y[4] = f64::NAN;
+            }
+            let finite: Vec<usize> = (0..n).filter(|&i| x[i].is_finite() && y[i].is_finite()).collect();
+            let fold = |v: &[f64], pick: fn(f64, f64) -> f64, from: f64| finite.iter().map(|&i| v[i]).fold(from, pick);
+            let want = if finite.is_empty() {
+                [0.0; 4]
+            } else {
+                [
+                    fold(&x, f64::min, f64::MAX),
+                    fold(&x, f64::max, f64::MIN),
+                    fold(&y, f64::min, f64::MAX),
+                    fold(&y, f64::max, f64::MIN),
+                ]
+            };
+            let e = extents(&x, &y, &r);
+            assert_eq!([e.x_min, e.x_max, e.y_min, e.y_max], want, "{n} discs");
+            assert_eq!(e.r_max, r.iter().copied().fold(0.0, f64::max), "{n} discs");
+        }
+    }
 
     /// The search of a run of slots (eight at a time with AVX-512) keeps
     /// the indices the plain loop keeps, in its order, for runs of every
