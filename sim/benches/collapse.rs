@@ -12,6 +12,10 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sim::column::{Column, Silent};
 use sim::scene::Scene;
 
+/// A page left free after each large allocation (see `sim::alloc`).
+#[global_allocator]
+static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+
 const STEPS: u64 = 400;
 
 fn prepared(threads: usize, extra: &[&str]) -> sim::World {

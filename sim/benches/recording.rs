@@ -19,6 +19,10 @@ use sim::column::{Column, Observer, Phase, Silent};
 use sim::recorder::Recorder;
 use sim::scene::Scene;
 
+/// A page left free after each large allocation (see `sim::alloc`).
+#[global_allocator]
+static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+
 const DURATION: f64 = 10.0;
 
 fn prepared(threads: usize) -> Column {

@@ -20,6 +20,10 @@ use sim::column::Column;
 use sim::scene::Scene;
 use sim::snapshot::{fill_frame, frame_of};
 
+/// A page left free after each large allocation (see `sim::alloc`).
+#[global_allocator]
+static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 2 {

@@ -35,6 +35,10 @@ use sim::column::{Column, Observer, Phase};
 use sim::recorder::Recorder;
 use sim::scene::Scene;
 
+/// A page left free after each large allocation (see `sim::alloc`).
+#[global_allocator]
+static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+
 fn main() -> anyhow::Result<()> {
     let (sets, args): (Vec<String>, Vec<String>) = std::env::args().skip(1).partition(|a| a.contains('='));
     if args.len() < 2 {

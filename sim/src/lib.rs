@@ -2,6 +2,7 @@
 //! granular columns of discs and rods (see `MODEL.md` of the project for
 //! the physics each module implements).
 
+pub mod alloc;
 pub mod batch;
 pub mod contact;
 pub mod failure;

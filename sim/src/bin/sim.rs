@@ -18,6 +18,10 @@ use sim::recorder::Recorder;
 use sim::scene::{PhaseSettings, Scene};
 use sim::world::World;
 
+/// A page left free after each large allocation (see `sim::alloc`).
+#[global_allocator]
+static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+
 /// Two-dimensional DEM simulator of granular column collapse.
 #[derive(Parser)]
 #[command(version, about)]
