@@ -116,7 +116,8 @@ impl NeighbourList {
         let cells = nx * ny;
 
         // Counting sort of discs into cells.
-        // The cells in a loop of their own (vectorised), then the counts.
+        // The cells in a loop of their own, then the counts (an increment
+        // waits on the one before when neighbours share a cell).
         self.cell_of.clear();
         self.cell_of.resize(n, 0);
         for (c, (&xi, &yi)) in self.cell_of.iter_mut().zip(x.iter().zip(y)) {
