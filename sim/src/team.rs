@@ -15,8 +15,9 @@
 //! chunk's result goes to its own index, so which thread ran a chunk never
 //! changes the results.
 
+use std::cell::UnsafeCell;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
-use std::sync::atomic::{AtomicPtr, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -26,19 +27,55 @@ const SPIN: Duration = Duration::from_micros(200);
 /// One pass: runs chunk `c`.
 type Chunk<'a> = dyn Fn(usize) + Sync + 'a;
 
-/// The pass being run: the chunks and thread k's share of them,
-/// `split[k]..split[k + 1]` (valid until every helper has said it is done).
-struct Pass<'a> {
-    run: &'a Chunk<'a>,
-    split: &'a [usize],
-}
-
 /// Most threads a team has (a larger count gets this many).
 pub const MAX_THREADS: usize = 256;
 
-/// An atomic on its own cache line (a write to one does not disturb the others).
-#[repr(align(128))]
-struct Line(AtomicU64);
+/// Split entries a posted pass carries itself: teams of up to seven
+/// threads; a larger team's helpers read the caller's split.
+const POSTED_SPLIT: usize = 8;
+
+/// A pass as the caller posts it: the chunks and thread k's share of them,
+/// `split[k]..split[k + 1]` (valid until every helper has said it is done).
+#[derive(Clone, Copy)]
+struct Posted {
+    run: *const Chunk<'static>,
+    /// `split[..=threads]` when it fits ([`POSTED_SPLIT`]).
+    split: [usize; POSTED_SPLIT],
+    /// The caller's split, for larger teams.
+    caller_split: *const usize,
+}
+
+impl Posted {
+    /// Thread `me`'s chunks.
+    ///
+    /// # Safety
+    /// `caller_split` must still point at the pass's split when the team
+    /// has more threads than the posted split holds.
+    unsafe fn share(&self, me: usize, threads: usize) -> std::ops::Range<usize> {
+        if threads < POSTED_SPLIT {
+            self.split[me]..self.split[me + 1]
+        } else {
+            // SAFETY: the caller's split has threads + 1 entries (the caller's promise).
+            unsafe { *self.caller_split.add(me)..*self.caller_split.add(me + 1) }
+        }
+    }
+}
+
+/// The epoch of the current pass (helpers watch it) and the pass itself,
+/// in one 128-byte line pair: a helper that sees a new epoch finds what it
+/// needs to start in the same line. (With the pass's pointer beside the
+/// epoch, the pass on the caller's stack and its split elsewhere, a helper
+/// fetched three more lines from the caller's core, one after another.)
+#[repr(C, align(128))]
+struct Mailbox {
+    epoch: AtomicU64,
+    /// Written by the caller before it publishes `epoch` and only after
+    /// every helper has reported the previous epoch done; read by helpers
+    /// after they see `epoch`.
+    posted: UnsafeCell<Posted>,
+}
+
+const _: () = assert!(std::mem::size_of::<Mailbox>() == 128);
 
 /// A helper's report, on its own cache line: the last epoch it finished
 /// and how long its share of that pass took (ns).
@@ -50,10 +87,7 @@ struct Done {
 
 pub struct Team {
     threads: usize,
-    /// The epoch of the current pass (helpers watch it); the pass is
-    /// published before it.
-    state: Line,
-    pass: AtomicPtr<Pass<'static>>,
+    mailbox: Mailbox,
     /// Each helper's report (index 0 unused).
     done: Vec<Done>,
     panicked: Mutex<Option<Box<dyn std::any::Any + Send>>>,
@@ -62,6 +96,13 @@ pub struct Team {
     sleepers: AtomicUsize,
     wake: (Mutex<()>, Condvar),
 }
+
+// SAFETY: the mailbox's posted pass is written by the one caller holding
+// `busy`, only while no helper reads it (before the epoch that announces it
+// and after every helper has reported the epoch before), and read by
+// helpers only after the epoch (Release/Acquire); its pointers are used
+// only during the pass they were posted for.
+unsafe impl Sync for Team {}
 
 /// Shares of `count` chunks for `threads` threads as even as whole chunks allow:
 /// thread k gets `split[k]..split[k + 1]`.
@@ -99,8 +140,14 @@ impl Team {
     fn new(threads: usize) -> Team {
         Team {
             threads,
-            state: Line(AtomicU64::new(0)),
-            pass: AtomicPtr::new(std::ptr::null_mut()),
+            mailbox: Mailbox {
+                epoch: AtomicU64::new(0),
+                posted: UnsafeCell::new(Posted {
+                    run: std::ptr::null::<fn(usize)>() as *const Chunk<'static>,
+                    split: [0; POSTED_SPLIT],
+                    caller_split: std::ptr::null(),
+                }),
+            },
             done: (0..threads)
                 .map(|_| Done {
                     epoch: AtomicU64::new(0),
@@ -144,20 +191,28 @@ impl Team {
             all.for_each(run);
             return;
         };
-        let pass = Pass { run, split };
-        // SAFETY: the pointer is published for this pass only; helpers
-        // dereference it only for an epoch they have not finished, and this
-        // function returns only when every helper has finished this epoch.
-        let erased = &pass as *const Pass<'_> as *mut Pass<'static>;
-        self.pass.store(erased, Ordering::Relaxed);
-        let epoch = self.state.0.load(Ordering::Relaxed).wrapping_add(1);
-        self.state.0.store(epoch, Ordering::SeqCst);
+        // SAFETY: the same fat pointer with its lifetime erased: helpers
+        // call it only for this pass's epoch, and this function returns only
+        // when every helper has finished that epoch.
+        let run_erased = unsafe { std::mem::transmute::<*const Chunk<'_>, *const Chunk<'static>>(run) };
+        let mut posted = Posted {
+            run: run_erased,
+            split: [0; POSTED_SPLIT],
+            caller_split: split.as_ptr(),
+        };
+        if split.len() <= POSTED_SPLIT {
+            posted.split[..split.len()].copy_from_slice(split);
+        }
+        // SAFETY: no helper reads the posted pass now (see `Team`'s Sync).
+        unsafe { *self.mailbox.posted.get() = posted };
+        let epoch = self.mailbox.epoch.load(Ordering::Relaxed).wrapping_add(1);
+        self.mailbox.epoch.store(epoch, Ordering::SeqCst);
         if self.sleepers.load(Ordering::SeqCst) > 0 {
             let _lock = self.wake.0.lock().unwrap_or_else(|e| e.into_inner());
             self.wake.1.notify_all();
         }
         let start = Instant::now();
-        self.run_share(&pass, 0);
+        self.run_share(run, split[0]..split[1]);
         let own = start.elapsed();
         for done in &self.done[1..] {
             while done.epoch.load(Ordering::Acquire) != epoch {
@@ -175,10 +230,10 @@ impl Team {
         }
     }
 
-    /// Runs thread `me`'s share of `pass`, keeping a panic for the caller.
-    fn run_share(&self, pass: &Pass<'_>, me: usize) {
-        for c in pass.split[me]..pass.split[me + 1] {
-            if let Err(p) = catch_unwind(AssertUnwindSafe(|| (pass.run)(c))) {
+    /// Runs chunks `chunks` of `run`, keeping a panic for the caller.
+    fn run_share(&self, run: &Chunk<'_>, chunks: std::ops::Range<usize>) {
+        for c in chunks {
+            if let Err(p) = catch_unwind(AssertUnwindSafe(|| run(c))) {
                 self.panicked.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(p);
             }
         }
@@ -193,7 +248,7 @@ impl Team {
             let since = Instant::now();
             let mut spins = 0u32;
             let epoch = loop {
-                let e = self.state.0.load(Ordering::Acquire);
+                let e = self.mailbox.epoch.load(Ordering::Acquire);
                 if e != seen {
                     break e;
                 }
@@ -205,17 +260,20 @@ impl Team {
                     let _lock = self
                         .wake
                         .1
-                        .wait_while(lock, |_| self.state.0.load(Ordering::SeqCst) == seen)
+                        .wait_while(lock, |_| self.mailbox.epoch.load(Ordering::SeqCst) == seen)
                         .unwrap_or_else(|e| e.into_inner());
                     self.sleepers.fetch_sub(1, Ordering::SeqCst);
                 }
             };
             seen = epoch;
-            // SAFETY: the caller published the pass before the epoch, and
-            // waits for this helper's "done" of this epoch before it returns.
-            let pass = unsafe { &*self.pass.load(Ordering::Acquire) };
+            // SAFETY: the caller posted the pass before the epoch (seen with
+            // Acquire), does not post again before this helper reports it
+            // done, and waits for that before it returns (so `run` and the
+            // caller's split are alive).
+            let posted = unsafe { *self.mailbox.posted.get() };
+            let (run, chunks) = unsafe { (&*posted.run, posted.share(me, self.threads)) };
             let start = Instant::now();
-            self.run_share(pass, me);
+            self.run_share(run, chunks);
             let done = &self.done[me];
             done.busy.store(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
             done.epoch.store(epoch, Ordering::Release);
