@@ -299,6 +299,28 @@ mod tests {
         }
     }
 
+    /// A team larger than the posted split (its helpers read the caller's
+    /// split) runs every chunk once too, with uneven shares.
+    #[test]
+    fn a_team_beyond_the_posted_split_runs_every_chunk_once() {
+        let threads = POSTED_SPLIT + 1;
+        let team = Team::get(threads);
+        let count = 40;
+        let runs: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
+        let split: Vec<usize> = (0..=threads).map(|k| (k * k * count) / (threads * threads)).collect();
+        let mut busy = vec![Duration::ZERO; threads];
+        for _ in 0..10 {
+            team.run_split(
+                &split,
+                &|c| {
+                    runs[c].fetch_add(1, Ordering::Relaxed);
+                },
+                &mut busy,
+            );
+        }
+        assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 10));
+    }
+
     #[test]
     fn uneven_shares_run_each_chunk_once_on_its_thread() {
         // A team no other test uses: a busy team runs the whole pass on the caller.
