@@ -246,19 +246,23 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
     let nl = info.discs_per_grain as u64;
     let f = &info.frames[k];
     let k = k as u64;
-    let position = format!("{}/position/value", layout::DISCS);
-    let geometry = |out: &mut String| {
-        out.push_str("<Geometry GeometryType=\"XY\">\n");
+    // A frame's (x, y) per disc of a time-dependent disc dataset.
+    let disc_pairs = |out: &mut String, path: &str| {
         selected(
             out,
             file,
-            &position,
+            path,
             "f64",
             &[k, 0, 0],
             &[1, n, 2],
             &[Extent::Frames, Extent::Fixed(n), Extent::Fixed(2)],
             dialect,
         );
+    };
+    let position = format!("{}/position/value", layout::DISCS);
+    let geometry = |out: &mut String| {
+        out.push_str("<Geometry GeometryType=\"XY\">\n");
+        disc_pairs(out, &position);
         out.push_str("</Geometry>\n");
     };
 
@@ -298,17 +302,7 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
         out.push_str("</Attribute>\n");
     }
     out.push_str("<Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n");
-    let velocity = format!("{}/velocity/value", layout::DISCS);
-    selected(
-        out,
-        file,
-        &velocity,
-        "f64",
-        &[k, 0, 0],
-        &[1, n, 2],
-        &[Extent::Frames, Extent::Fixed(n), Extent::Fixed(2)],
-        dialect,
-    );
+    disc_pairs(out, &format!("{}/velocity/value", layout::DISCS));
     out.push_str("</Attribute>\n");
     let per_grain = [Extent::Frames, Extent::Fixed(g)];
     if nl == 1 {
