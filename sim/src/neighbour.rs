@@ -99,6 +99,17 @@ impl NeighbourList {
             y_max,
             r_max,
         } = extents(x, y, radius);
+        // Rows of cells along the longer side, as the grains are numbered
+        // (see `crate::numbering`): a wide pile is searched with x and y
+        // swapped, so that the cells' order follows the discs' and each
+        // thread's discs meet their neighbours in nearby slots. The search
+        // is symmetric in x and y (dx² + dy² is dy² + dx² to the bit).
+        let transpose = x_max - x_min > y_max - y_min;
+        let (x, y, x_min, x_max, y_min, y_max) = if transpose {
+            (y, x, y_min, y_max, x_min, x_max)
+        } else {
+            (x, y, x_min, x_max, y_min, y_max)
+        };
         // Cells at least as wide as the largest interaction range, enlarged
         // if a few far-flung discs would make the grid much larger than N.
         let mut cell = 2.0 * r_max + self.skin;
@@ -115,15 +126,27 @@ impl NeighbourList {
         let inv_cell = 1.0 / cell;
         let cells = nx * ny;
 
-        // Counting sort of discs into cells.
-        // The cells in a loop of their own, then the counts (an increment
-        // waits on the one before when neighbours share a cell).
-        self.cell_of.clear();
+        // Counting sort of discs into cells. The cells in a pass of their
+        // own, then the counts (an increment waits on the one before when
+        // neighbours share a cell). The parallel passes write whole ranges of
+        // arrays that keep their length between builds (a resize to the same
+        // length writes nothing), in the search's chunks of discs: a thread
+        // writes mostly what its share of the force pass reads next.
+        let chunks = n.div_ceil(BUILD_CHUNK);
+        // Zero-sized: no allocation.
+        let mut done = vec![(); chunks];
         self.cell_of.resize(n, 0);
-        for (c, (&xi, &yi)) in self.cell_of.iter_mut().zip(x.iter().zip(y)) {
-            let cx = ((xi - x_min) * inv_cell) as usize;
-            let cy = ((yi - y_min) * inv_cell) as usize;
-            *c = (cy.min(ny - 1) * nx + cx.min(nx - 1)) as u32;
+        {
+            let cell_of = Shared::new(&mut self.cell_of);
+            for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |discs| {
+                // SAFETY: each chunk writes the cells of its own discs.
+                let out = unsafe { cell_of.range(discs.clone()) };
+                for (c, i) in out.iter_mut().zip(discs) {
+                    let cx = ((x[i] - x_min) * inv_cell) as usize;
+                    let cy = ((y[i] - y_min) * inv_cell) as usize;
+                    *c = (cy.min(ny - 1) * nx + cx.min(nx - 1)) as u32;
+                }
+            });
         }
         self.cell_start.clear();
         self.cell_start.resize(cells + 1, 0);
@@ -131,7 +154,6 @@ impl NeighbourList {
             self.cell_start[c as usize + 1] += 1;
         }
         running_sum(&mut self.cell_start);
-        self.cell_discs.clear();
         self.cell_discs.resize(n, 0);
         {
             // Fill in disc order, using old_start as the running cursor.
@@ -143,7 +165,7 @@ impl NeighbourList {
                 self.old_start[c] += 1;
             }
         }
-        self.sorted.fill(&self.cell_discs, x, y, radius, grain);
+        self.sorted.fill(&self.cell_discs, x, y, radius, grain, threads);
 
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.xi, &mut self.old_xi);
@@ -165,30 +187,61 @@ impl NeighbourList {
 
         // Each chunk of discs finds its discs' pairs (i, j), j > i, in the
         // 3 × 3 cells around i, in parallel, into its own buffer.
-        let chunks = n.div_ceil(BUILD_CHUNK);
         if self.chunks.len() < chunks {
             self.chunks.resize_with(chunks, ChunkPairs::default);
         }
-        let shared = Shared::new(&mut self.chunks[..chunks]);
-        let mut done = vec![(); chunks];
-        for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |discs| {
-            let c = discs.start / BUILD_CHUNK;
-            // SAFETY: each chunk index is run once, so each buffer has one writer.
-            let buffer = &mut unsafe { shared.range(c..c + 1) }[0];
-            buffer.find(discs, &grid, (x, y, radius, grain), &old);
-        });
-
-        // The chunks' pairs in chunk order: the list sorted by (i, j).
-        self.pairs.clear();
-        self.xi.clear();
-        self.start.clear();
-        self.start.push(0);
-        for buffer in &self.chunks[..chunks] {
-            self.pairs.extend_from_slice(&buffer.pairs);
-            self.xi.extend_from_slice(&buffer.xi);
-            self.start.extend_from_slice(&buffer.counts);
+        {
+            let shared = Shared::new(&mut self.chunks[..chunks]);
+            for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |discs| {
+                let c = discs.start / BUILD_CHUNK;
+                // SAFETY: each chunk index is run once, so each buffer has one writer.
+                let buffer = &mut unsafe { shared.range(c..c + 1) }[0];
+                buffer.find(discs, &grid, (x, y, radius, grain), &old);
+            });
         }
-        running_sum(&mut self.start);
+
+        // The chunks' pairs in chunk order (the list sorted by (i, j)), each
+        // chunk copied by the thread that found it, with its springs, its
+        // discs' starts, the cleared next springs and the reference positions.
+        let mut total = 0;
+        for buffer in &mut self.chunks[..chunks] {
+            buffer.offset = total;
+            total += buffer.pairs.len();
+        }
+        self.pairs.resize(total, [0, 0]);
+        self.xi.resize(total, 0.0);
+        self.xi_next.resize(total, 0.0);
+        self.start.resize(n + 1, 0);
+        self.start[0] = 0;
+        self.ref_x.resize(n, 0.0);
+        self.ref_y.resize(n, 0.0);
+        {
+            let (x, y) = if transpose { (y, x) } else { (x, y) };
+            let pairs = Shared::new(&mut self.pairs);
+            let xi = Shared::new(&mut self.xi);
+            let xi_next = Shared::new(&mut self.xi_next);
+            let start = Shared::new(&mut self.start[1..]);
+            let (ref_x, ref_y) = (Shared::new(&mut self.ref_x), Shared::new(&mut self.ref_y));
+            let buffers = &self.chunks[..chunks];
+            for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |discs| {
+                let b = &buffers[discs.start / BUILD_CHUNK];
+                let own = b.offset..b.offset + b.pairs.len();
+                // SAFETY: chunk c writes its own pairs (offset onwards) and
+                // its own discs' starts and positions: disjoint ranges.
+                unsafe {
+                    pairs.range(own.clone()).copy_from_slice(&b.pairs);
+                    xi.range(own.clone()).copy_from_slice(&b.xi);
+                    xi_next.range(own).fill(0.0);
+                    let mut at = b.offset as u32;
+                    for (s, &count) in start.range(discs.clone()).iter_mut().zip(&b.counts) {
+                        at += count;
+                        *s = at;
+                    }
+                    ref_x.range(discs.clone()).copy_from_slice(&x[discs.clone()]);
+                    ref_y.range(discs.clone()).copy_from_slice(&y[discs]);
+                }
+            });
+        }
 
         // Cross lists (pairs (i, d) with i in an earlier block), in pair
         // order: a counting sort by d of the cross pairs the chunks found.
@@ -200,26 +253,17 @@ impl NeighbourList {
             }
         }
         running_sum(&mut self.cross_start);
-        self.cross.clear();
         self.cross.resize(self.cross_start[n] as usize, 0);
         self.old_start.clear();
         self.old_start.extend_from_slice(&self.cross_start[..n]);
-        let mut offset = 0;
         for buffer in &self.chunks[..chunks] {
+            let offset = buffer.offset as u32;
             for &k in &buffer.cross {
                 let slot = &mut self.old_start[buffer.pairs[k as usize][1] as usize];
                 self.cross[*slot as usize] = offset + k;
                 *slot += 1;
             }
-            offset += buffer.pairs.len() as u32;
         }
-
-        self.xi_next.clear();
-        self.xi_next.resize(self.xi.len(), 0.0);
-        self.ref_x.clear();
-        self.ref_x.extend_from_slice(x);
-        self.ref_y.clear();
-        self.ref_y.extend_from_slice(y);
     }
 
     /// Renames disc `i` to `new_of_old[i]` in every pair, keeping each
@@ -301,19 +345,41 @@ struct SortedDiscs {
 }
 
 impl SortedDiscs {
-    /// The discs `order` (in slot order) from the disc arrays.
-    fn fill(&mut self, order: &[u32], x: &[f64], y: &[f64], radius: &[f64], grain: &[u32]) {
-        let copy = |to: &mut Vec<f64>, from: &[f64]| {
-            to.clear();
-            to.extend(order.iter().map(|&i| from[i as usize]));
-        };
-        copy(&mut self.x, x);
-        copy(&mut self.y, y);
-        copy(&mut self.radius, radius);
-        self.index.clear();
-        self.index.extend_from_slice(order);
-        self.grain.clear();
-        self.grain.extend(order.iter().map(|&i| grain[i as usize]));
+    /// The discs `order` (in slot order) from the disc arrays, in chunks of
+    /// slots on `threads` threads.
+    fn fill(&mut self, order: &[u32], x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], threads: usize) {
+        let n = order.len();
+        self.x.resize(n, 0.0);
+        self.y.resize(n, 0.0);
+        self.radius.resize(n, 0.0);
+        self.index.resize(n, 0);
+        self.grain.resize(n, 0);
+        let (to_x, to_y, to_radius) = (
+            Shared::new(&mut self.x),
+            Shared::new(&mut self.y),
+            Shared::new(&mut self.radius),
+        );
+        let (to_index, to_grain) = (Shared::new(&mut self.index), Shared::new(&mut self.grain));
+        let mut done = vec![(); n.div_ceil(BUILD_CHUNK)];
+        for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |slots| {
+            let order = &order[slots.clone()];
+            let copy = |to: &Shared<f64>, from: &[f64]| {
+                // SAFETY: each chunk writes its own slots.
+                let to = unsafe { to.range(slots.clone()) };
+                for (t, &i) in to.iter_mut().zip(order) {
+                    *t = from[i as usize];
+                }
+            };
+            copy(&to_x, x);
+            copy(&to_y, y);
+            copy(&to_radius, radius);
+            // SAFETY: as above.
+            let (index, to_grain) = unsafe { (to_index.range(slots.clone()), to_grain.range(slots.clone())) };
+            index.copy_from_slice(order);
+            for (g, &i) in to_grain.iter_mut().zip(order) {
+                *g = grain[i as usize];
+            }
+        });
     }
 }
 
@@ -445,6 +511,8 @@ struct OldList<'a> {
 /// pairs (indices into its pairs, in order).
 #[derive(Clone, Debug, Default)]
 struct ChunkPairs {
+    /// Where the chunk's pairs start in the joined list.
+    offset: usize,
     pairs: Vec<[u32; 2]>,
     xi: Vec<f64>,
     counts: Vec<u32>,
@@ -673,7 +741,7 @@ mod tests {
         let y: Vec<f64> = (0..n).map(|_| rng.range(-0.2, 0.2)).collect();
         let r: Vec<f64> = (0..n).map(|_| rng.range(0.25, 0.35)).collect();
         let grain: Vec<u32> = (0..n as u32).map(|i| i / 3).collect();
-        sorted.fill(&order, &x, &y, &r, &grain);
+        sorted.fill(&order, &x, &y, &r, &grain, 1);
         let mut total = 0;
         for (ai, start) in [(0u32, 0usize), (17, 3), (26, 9)] {
             let a = Probe {
@@ -719,6 +787,14 @@ mod tests {
             }
         }
         assert_eq!(list.pairs, brute);
+        assert_eq!(list.reference_positions(), (&x[..], &y[..]));
+        // The pile is wider than tall, so its cells ran along y; swapped, it
+        // is taller than wide and searched as it is: the same pairs, on two
+        // threads, with the positions kept unswapped.
+        let mut tall = NeighbourList::new(0.2);
+        tall.build(&y, &x, &r, &grain, true, 2);
+        assert_eq!(tall.pairs, brute);
+        assert_eq!(tall.reference_positions(), (&y[..], &x[..]));
         for (k, xi) in list.xi.iter_mut().enumerate() {
             *xi = k as f64 + 0.5;
         }
