@@ -8,7 +8,9 @@
 //!
 //! Removes the side walls, takes STEPS (default 2000) collapse steps
 //! REPEATS times (default 5; any KEY=VALUE argument overrides the scene) from the same state and prints the median
-//! particle-steps per second, the per-phase breakdown of the median run,
+//! particle-steps per second, the per-phase breakdown of the median run
+//! (on more than one thread also each thread's time in its shares of the
+//! passes, and the rest of those phases' time, its waits),
 //! the neighbour-list builds, and a checksum of the final state (equal
 //! checksums: bit-identical trajectories). With `STEP_RATE_WORK=alternate`
 //! work tracking is switched on and off every 50 steps and the two halves
@@ -178,6 +180,25 @@ fn main() -> anyhow::Result<()> {
         w.list().pairs.len(),
         w.contact_count()
     );
+    if w.share_busy().len() > 1 {
+        // Each thread's time in its shares, against the integration and
+        // force phases' (the two passes a step and the step's serial sums
+        // and checks): the rest is the thread's wait.
+        let phases = per(w.times.integration + w.times.forces);
+        let busy: Vec<String> = w
+            .share_busy()
+            .iter()
+            .zip(start.share_busy())
+            .map(|(b, b0)| {
+                let b = per(*b - *b0);
+                format!("{b:.1} (waits {:.1})", phases - b)
+            })
+            .collect();
+        println!(
+            "ns per particle-step in the threads' shares of the passes: {}",
+            busy.join(", ")
+        );
+    }
     if record.is_some() {
         println!(
             "recorder: {:.1} ms on the simulation's thread while stepping, {:.1} ms closing the file",

@@ -85,6 +85,8 @@ pub struct Shares {
     /// for [`MAX_THREADS`] on the stack were 6 KiB to clear every pass.
     pass_split: Vec<usize>,
     pass_busy: Vec<Duration>,
+    /// Each thread's time in its shares of every pass so far (for reports).
+    busy_total: Vec<Duration>,
 }
 
 /// Passes between two moves of the share boundaries.
@@ -104,7 +106,14 @@ impl Shares {
             alone: Alone::default(),
             pass_split: vec![0; threads + 1],
             pass_busy: vec![Duration::ZERO; threads],
+            busy_total: vec![Duration::ZERO; threads],
         }
+    }
+
+    /// Each thread's time in its shares of the passes run on the team so
+    /// far (none for passes run on one thread).
+    pub fn busy_total(&self) -> &[Duration] {
+        &self.busy_total
     }
 
     /// The shares, run on one thread while `alone` is set.
@@ -136,8 +145,9 @@ impl Shares {
     /// moves each boundary one unit from the busier thread to the other
     /// when their times per item differ by more than one unit's worth.
     fn record(&mut self, busy: &[Duration]) {
-        for (b, d) in self.busy.iter_mut().zip(busy) {
+        for ((b, t), d) in self.busy.iter_mut().zip(&mut self.busy_total).zip(busy) {
             *b += *d;
+            *t += *d;
         }
         self.passes += 1;
         if self.passes < REBALANCE {
@@ -269,5 +279,13 @@ mod tests {
         let mut split = [0; 3];
         assert_eq!(shares.chunk_split(1000, 100, &mut split), 2);
         assert_eq!(split, [0, 5, 10]);
+        // The totals keep every pass's times across the three windows.
+        assert_eq!(
+            shares.busy_total(),
+            [
+                Duration::from_micros(10 + 10 + 20) * REBALANCE,
+                Duration::from_micros(10 + 20 + 10) * REBALANCE
+            ]
+        );
     }
 }

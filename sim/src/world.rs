@@ -333,6 +333,13 @@ impl World {
 
     /// The ids of the grains and discs by internal number: every array of
     /// [`World::grains`] and [`World::discs`] is by internal number.
+    /// Each thread's time in its shares of the passes over grains so far
+    /// (the first kick and drift, the pairs and second kick; none when the
+    /// world runs on one thread).
+    pub fn share_busy(&self) -> &[Duration] {
+        self.grain_shares.busy_total()
+    }
+
     pub fn numbering(&self) -> &Numbering {
         &self.numbering
     }
