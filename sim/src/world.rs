@@ -331,8 +331,6 @@ impl World {
         self.alone.clone()
     }
 
-    /// The ids of the grains and discs by internal number: every array of
-    /// [`World::grains`] and [`World::discs`] is by internal number.
     /// Each thread's time in its shares of the passes over grains so far
     /// (the first kick and drift, the pairs and second kick; none when the
     /// world runs on one thread).
@@ -340,6 +338,8 @@ impl World {
         self.grain_shares.busy_total()
     }
 
+    /// The ids of the grains and discs by internal number: every array of
+    /// [`World::grains`] and [`World::discs`] is by internal number.
     pub fn numbering(&self) -> &Numbering {
         &self.numbering
     }
