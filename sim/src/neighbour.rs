@@ -99,13 +99,14 @@ impl NeighbourList {
             y_max,
             r_max,
         } = extents(x, y, radius);
-        // Rows of cells along the longer side, as the grains are numbered
-        // (see `crate::numbering`): a wide pile is searched with x and y
-        // swapped, so that the cells' order follows the discs' and each
-        // thread's discs meet their neighbours in nearby slots. The search
-        // is symmetric in x and y (dx² + dy² is dy² + dx² to the bit).
+        // The grid's axes (u, v), rows of cells along u: the longer side, as
+        // the grains are numbered (see `crate::numbering`), so a wide pile
+        // has (u, v) = (y, x). The cells' order then follows the discs' and
+        // each thread's discs meet their neighbours in nearby slots. The
+        // search is symmetric in x and y (dx² + dy² is dy² + dx² to the bit);
+        // the reference positions stay (x, y).
         let transpose = x_max - x_min > y_max - y_min;
-        let (x, y, x_min, x_max, y_min, y_max) = if transpose {
+        let (u, v, u_min, u_max, v_min, v_max) = if transpose {
             (y, x, y_min, y_max, x_min, x_max)
         } else {
             (x, y, x_min, x_max, y_min, y_max)
@@ -116,8 +117,8 @@ impl NeighbourList {
         let (mut nx, mut ny);
         loop {
             // Capped so that a far-flung disc cannot overflow the count.
-            nx = ((x_max - x_min) / cell).min(1e15) as usize + 1;
-            ny = ((y_max - y_min) / cell).min(1e15) as usize + 1;
+            nx = ((u_max - u_min) / cell).min(1e15) as usize + 1;
+            ny = ((v_max - v_min) / cell).min(1e15) as usize + 1;
             if nx.saturating_mul(ny) <= 4 * n + 64 {
                 break;
             }
@@ -142,8 +143,8 @@ impl NeighbourList {
                 // SAFETY: each chunk writes the cells of its own discs.
                 let out = unsafe { cell_of.range(discs.clone()) };
                 for (c, i) in out.iter_mut().zip(discs) {
-                    let cx = ((x[i] - x_min) * inv_cell) as usize;
-                    let cy = ((y[i] - y_min) * inv_cell) as usize;
+                    let cx = ((u[i] - u_min) * inv_cell) as usize;
+                    let cy = ((v[i] - v_min) * inv_cell) as usize;
                     *c = (cy.min(ny - 1) * nx + cx.min(nx - 1)) as u32;
                 }
             });
@@ -165,7 +166,7 @@ impl NeighbourList {
                 self.old_start[c] += 1;
             }
         }
-        self.sorted.fill(&self.cell_discs, x, y, radius, grain, threads);
+        self.sorted.fill(&self.cell_discs, u, v, radius, grain, threads);
 
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.xi, &mut self.old_xi);
@@ -196,7 +197,7 @@ impl NeighbourList {
                 let c = discs.start / BUILD_CHUNK;
                 // SAFETY: each chunk index is run once, so each buffer has one writer.
                 let buffer = &mut unsafe { shared.range(c..c + 1) }[0];
-                buffer.find(discs, &grid, (x, y, radius, grain), &old);
+                buffer.find(discs, &grid, (u, v, radius, grain), &old);
             });
         }
 
@@ -216,7 +217,6 @@ impl NeighbourList {
         self.ref_x.resize(n, 0.0);
         self.ref_y.resize(n, 0.0);
         {
-            let (x, y) = if transpose { (y, x) } else { (x, y) };
             let pairs = Shared::new(&mut self.pairs);
             let xi = Shared::new(&mut self.xi);
             let xi_next = Shared::new(&mut self.xi_next);

@@ -200,7 +200,7 @@ impl Team {
             split: [0; POSTED_SPLIT],
             caller_split: split.as_ptr(),
         };
-        if split.len() <= POSTED_SPLIT {
+        if self.threads < POSTED_SPLIT {
             posted.split[..split.len()].copy_from_slice(split);
         }
         // SAFETY: no helper reads the posted pass now (see `Team`'s Sync).
