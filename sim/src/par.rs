@@ -44,6 +44,33 @@ impl<T> Shared<T> {
     }
 }
 
+/// Three arrays of a pass shared alike (x, y and θ; a force's x, y and
+/// torque; …): [`Shared`] three times, cut to the same range at once.
+pub struct SharedTriple<T>(Shared<T>, Shared<T>, Shared<T>);
+
+impl<T> SharedTriple<T> {
+    pub fn new(a: &mut [T], b: &mut [T], c: &mut [T]) -> Self {
+        SharedTriple(Shared::new(a), Shared::new(b), Shared::new(c))
+    }
+
+    /// The sub-slices `range` of the three arrays.
+    ///
+    /// # Safety
+    /// As [`Shared::range`], for each of the three.
+    #[allow(clippy::mut_from_ref, clippy::type_complexity)]
+    #[inline(always)]
+    pub unsafe fn range(&self, range: Range<usize>) -> (&mut [T], &mut [T], &mut [T]) {
+        // SAFETY: the caller's promise, passed on.
+        unsafe {
+            (
+                self.0.range(range.clone()),
+                self.1.range(range.clone()),
+                self.2.range(range),
+            )
+        }
+    }
+}
+
 /// A request that every pass run on the calling thread alone for a while,
 /// leaving the team's other cores to another thread of the process (the
 /// recorder's writer, which would otherwise take a core from one of the

@@ -17,7 +17,7 @@ use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
 use crate::law::{ElasticLaw, Law};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::numbering::{Numbering, invert, spatial_order};
-use crate::par::{Alone, Share, Shared, Shares, chunk_count, for_each_share};
+use crate::par::{Alone, Share, Shared, SharedTriple, Shares, chunk_count, for_each_share};
 use crate::team::MAX_THREADS;
 use crate::walls::{MAX_WALLS, Wall};
 
@@ -484,12 +484,8 @@ impl World {
         let pack = !self.rod_path;
         let g = &mut self.grains;
         let n = g.len();
-        let (sx, sy, st) = (Shared::new(&mut g.x), Shared::new(&mut g.y), Shared::new(&mut g.theta));
-        let (svx, svy, sw) = (
-            Shared::new(&mut g.vx),
-            Shared::new(&mut g.vy),
-            Shared::new(&mut g.omega),
-        );
+        let position = SharedTriple::new(&mut g.x, &mut g.y, &mut g.theta);
+        let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
         let sstate = Shared::new(&mut self.state);
         let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
         let radius = &self.discs.radius;
@@ -501,16 +497,7 @@ impl World {
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
         for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r, _| {
             // SAFETY: chunks are disjoint ranges of 0..n.
-            let (x, y, th, vx, vy, w) = unsafe {
-                (
-                    sx.range(r.clone()),
-                    sy.range(r.clone()),
-                    st.range(r.clone()),
-                    svx.range(r.clone()),
-                    svy.range(r.clone()),
-                    sw.range(r.clone()),
-                )
-            };
+            let ((x, y, th), (vx, vy, w)) = unsafe { (position.range(r.clone()), velocity.range(r.clone())) };
             // Every slice cut to the chunk, indexed by k < len: no bounds checks.
             let len = r.len();
             let (fx, fy, tq) = (&fx[r.clone()][..len], &fy[r.clone()][..len], &tq[r.clone()][..len]);
@@ -701,16 +688,8 @@ impl World {
         let list = &self.list;
         let g = &mut self.grains;
         let n = g.len();
-        let (sfx, sfy, stq) = (
-            Shared::new(&mut g.fx),
-            Shared::new(&mut g.fy),
-            Shared::new(&mut g.torque),
-        );
-        let (svx, svy, sw) = (
-            Shared::new(&mut g.vx),
-            Shared::new(&mut g.vy),
-            Shared::new(&mut g.omega),
-        );
+        let force = SharedTriple::new(&mut g.fx, &mut g.fy, &mut g.torque);
+        let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
         let swall = Shared::new(&mut self.wall_xi);
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
         let kick = &self.kick;
@@ -725,14 +704,10 @@ impl World {
                     pair_block::<L, FRICTION, WORK>(&law, &params, dt, (state, list), &sums, r.clone(), share);
                 // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here),
                 // and the block pass's sums are no longer borrowed.
-                let (fx, fy, tq, vx, vy, w, wall_xi, pending) = unsafe {
+                let ((fx, fy, tq), (vx, vy, w), wall_xi, pending) = unsafe {
                     (
-                        sfx.range(r.clone()),
-                        sfy.range(r.clone()),
-                        stq.range(r.clone()),
-                        svx.range(r.clone()),
-                        svy.range(r.clone()),
-                        sw.range(r.clone()),
+                        force.range(r.clone()),
+                        velocity.range(r.clone()),
                         swall.range(r.clone()),
                         spending.range(r.clone()),
                     )
@@ -807,20 +782,14 @@ impl World {
         let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
         let d = &mut self.discs;
         let n = d.radius.len();
-        let (sfx, sfy, stq) = (
-            Shared::new(&mut d.fx),
-            Shared::new(&mut d.fy),
-            Shared::new(&mut d.torque),
-        );
+        let force = SharedTriple::new(&mut d.fx, &mut d.fy, &mut d.torque);
         let swall = Shared::new(&mut self.wall_xi);
         let spending = Shared::new(&mut self.pending);
         for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r, _| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
-            let (fx, fy, tq, wall_xi, pending) = unsafe {
+            let ((fx, fy, tq), wall_xi, pending) = unsafe {
                 (
-                    sfx.range(r.clone()),
-                    sfy.range(r.clone()),
-                    stq.range(r.clone()),
+                    force.range(r.clone()),
                     swall.range(r.clone()),
                     spending.range(r.clone()),
                 )
@@ -835,16 +804,8 @@ impl World {
         let d = &self.discs;
         let g = &mut self.grains;
         let n = g.len();
-        let (sfx, sfy, stq) = (
-            Shared::new(&mut g.fx),
-            Shared::new(&mut g.fy),
-            Shared::new(&mut g.torque),
-        );
-        let (svx, svy, sw) = (
-            Shared::new(&mut g.vx),
-            Shared::new(&mut g.vy),
-            Shared::new(&mut g.omega),
-        );
+        let force = SharedTriple::new(&mut g.fx, &mut g.fy, &mut g.torque);
+        let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
         let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
         let kick = &self.kick;
         for_each_share(
@@ -854,16 +815,7 @@ impl World {
             &mut self.grain_totals,
             |r, _| {
                 // SAFETY: chunks are disjoint ranges of 0..n grains.
-                let (fx, fy, tq, vx, vy, w) = unsafe {
-                    (
-                        sfx.range(r.clone()),
-                        sfy.range(r.clone()),
-                        stq.range(r.clone()),
-                        svx.range(r.clone()),
-                        svy.range(r.clone()),
-                        sw.range(r.clone()),
-                    )
-                };
+                let ((fx, fy, tq), (vx, vy, w)) = unsafe { (force.range(r.clone()), velocity.range(r.clone())) };
                 let mut t = GrainTotals::default();
                 for (k, gi) in r.clone().enumerate() {
                     let (s, c) = theta[gi].sin_cos();
