@@ -57,7 +57,7 @@ impl<T> SharedTriple<T> {
     ///
     /// # Safety
     /// As [`Shared::range`], for each of the three.
-    #[allow(clippy::mut_from_ref, clippy::type_complexity)]
+    #[allow(clippy::mut_from_ref)]
     #[inline(always)]
     pub unsafe fn range(&self, range: Range<usize>) -> (&mut [T], &mut [T], &mut [T]) {
         // SAFETY: the caller's promise, passed on.
