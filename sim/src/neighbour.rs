@@ -361,24 +361,22 @@ impl SortedDiscs {
         );
         let (to_index, to_grain) = (Shared::new(&mut self.index), Shared::new(&mut self.grain));
         let mut done = vec![(); n.div_ceil(BUILD_CHUNK)];
+        /// Slots `slots` of `to` from `from` in the order `order` of those slots.
+        fn gather<T: Copy>(to: &Shared<T>, from: &[T], order: &[u32], slots: std::ops::Range<usize>) {
+            // SAFETY: each chunk writes its own slots.
+            let to = unsafe { to.range(slots) };
+            for (t, &i) in to.iter_mut().zip(order) {
+                *t = from[i as usize];
+            }
+        }
         for_each_chunk(threads, n, BUILD_CHUNK, &mut done, |slots| {
             let order = &order[slots.clone()];
-            let copy = |to: &Shared<f64>, from: &[f64]| {
-                // SAFETY: each chunk writes its own slots.
-                let to = unsafe { to.range(slots.clone()) };
-                for (t, &i) in to.iter_mut().zip(order) {
-                    *t = from[i as usize];
-                }
-            };
-            copy(&to_x, x);
-            copy(&to_y, y);
-            copy(&to_radius, radius);
-            // SAFETY: as above.
-            let (index, to_grain) = unsafe { (to_index.range(slots.clone()), to_grain.range(slots.clone())) };
-            index.copy_from_slice(order);
-            for (g, &i) in to_grain.iter_mut().zip(order) {
-                *g = grain[i as usize];
-            }
+            gather(&to_x, x, order, slots.clone());
+            gather(&to_y, y, order, slots.clone());
+            gather(&to_radius, radius, order, slots.clone());
+            gather(&to_grain, grain, order, slots.clone());
+            // SAFETY: each chunk writes its own slots.
+            unsafe { to_index.range(slots) }.copy_from_slice(order);
         });
     }
 }
