@@ -16,11 +16,15 @@
 #   bash bench/scaling.sh            (about 20 minutes on 2 cores)
 #
 # Results go to out/scaling/table.md (or $SCALING_DIR); SCALING_SIZES
-# overrides the disc counts ("1000 3000 10000 30000 100000").
+# overrides the disc counts ("1000 3000 10000 30000 100000"); SCALING_SET
+# adds scene settings to every run, as "key=value key=value" (for example
+# SCALING_SET="contact.normal_stiffness=22860": four times the benchmark's
+# stiffness, enough for the 10^5-disc rod column).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${SCALING_DIR:-out/scaling}
 read -r -a sizes <<<"${SCALING_SIZES:-1000 3000 10000 30000 100000}"
+read -r -a extra <<<"${SCALING_SET:-}"
 mkdir -p "$dir"
 cargo build --release -q -p sim --bins --example step_rate
 sim=target/release/sim
@@ -37,6 +41,7 @@ for n in "${sizes[@]}"; do
         grains=$((n / shape))
         r0=$(awk -v n="$n" 'BEGIN { printf "%.3f", n / 100 }')
         sets=(--set "column.grains=$grains" --set "column.discs_per_grain=$shape" --set "column.half_width=$r0")
+        for kv in "${extra[@]}"; do sets+=(--set "$kv"); done
         prep="$dir/prep-$n-$shape.h5"
         /usr/bin/time -v "$sim" run "$scene" "${sets[@]}" --set collapse.duration=1e-9 \
             --set record.collapse.contacts=false -o "$prep" --threads 1 --quiet >"$dir/prep-$n-$shape.log" 2>&1 || {
@@ -45,7 +50,7 @@ for n in "${sizes[@]}"; do
         }
         rss=$(awk '/Maximum resident set size/ { printf "%.1f", $6 / 1024 }' "$dir/prep-$n-$shape.log")
         steps=$(awk -v n="$n" 'BEGIN { s = int(2e7 / n); if (s < 200) s = 200; print s }')
-        kv=("column.grains=$grains" "column.discs_per_grain=$shape" "column.half_width=$r0")
+        kv=("column.grains=$grains" "column.discs_per_grain=$shape" "column.half_width=$r0" "${extra[@]}")
         one=$("$rate" "$scene" "$prep" "$steps" 1 5 "${kv[@]}")
         two=$("$rate" "$scene" "$prep" "$steps" 2 5 "${kv[@]}")
         # Median rate in M particle-steps/s.
