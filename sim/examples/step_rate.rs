@@ -182,15 +182,15 @@ fn main() -> anyhow::Result<()> {
     );
     if w.share_busy().len() > 1 {
         // Each thread's time in its shares, against the integration and
-        // force phases' (the two passes a step and the step's serial sums
-        // and checks): the rest is the thread's wait.
+        // force phases' (the step's team passes and its serial sums and
+        // checks): the rest is the thread's wait.
         let phases = per(w.times.integration + w.times.forces);
         let busy: Vec<String> = w
             .share_busy()
             .iter()
             .zip(start.share_busy())
             .map(|(b, b0)| {
-                let b = per(*b - *b0);
+                let b = per(*b - b0);
                 format!("{b:.1} (waits {:.1})", phases - b)
             })
             .collect();

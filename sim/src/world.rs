@@ -331,11 +331,19 @@ impl World {
         self.alone.clone()
     }
 
-    /// Each thread's time in its shares of the passes over grains so far
-    /// (the first kick and drift, the pairs and second kick; none when the
-    /// world runs on one thread).
-    pub fn share_busy(&self) -> &[Duration] {
-        self.grain_shares.busy_total()
+    /// Each thread's time in its shares of the passes so far: over grains
+    /// (kick and drift, the rods' derivation and reduction, the discs' pairs
+    /// and second kick) and over the rods' discs (their pairs and walls);
+    /// none when the world runs on one thread. For reports, not the step.
+    pub fn share_busy(&self) -> Vec<Duration> {
+        // Both shares are made for the same thread count.
+        let discs = self.disc_shares.busy_total();
+        self.grain_shares
+            .busy_total()
+            .iter()
+            .zip(discs)
+            .map(|(g, d)| *g + *d)
+            .collect()
     }
 
     /// The ids of the grains and discs by internal number: every array of
