@@ -239,6 +239,11 @@ fn runs_table(rows: &[RunRow]) -> Table {
         ("detached", ""),
         ("S_final", ""),
         ("energy_closure", ""),
+        ("engine", ""),
+        ("vector_path", ""),
+        ("threads", ""),
+        ("host_cpu", ""),
+        ("created", ""),
     ]);
     for r in rows {
         let s = &r.summary;
@@ -264,17 +269,76 @@ fn runs_table(rows: &[RunRow]) -> Table {
             Cell::Number(r.detached),
             Cell::Number(r.order.unwrap_or(f64::NAN)),
             Cell::Number(s.energy_closure),
+            Cell::Text(s.origin.engine()),
+            Cell::Text(s.origin.vector_path.clone()),
+            Cell::Integer(s.origin.threads as i64),
+            Cell::Text(s.origin.host_cpu.clone()),
+            Cell::Text(s.created.clone()),
         ]);
     }
     t
 }
 
-/// Mean and sample standard deviation.
+/// Which engines made the runs, on which hosts and paths, and when; and
+/// which analyzer wrote the report.
+fn provenance_paragraph(rows: &[RunRow]) -> String {
+    /// Distinct values with their counts, most frequent first.
+    fn tally(values: impl Iterator<Item = String>) -> String {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for v in values {
+            let v = if v.is_empty() { "unrecorded".to_string() } else { v };
+            match counts.iter_mut().find(|(k, _)| *k == v) {
+                Some((_, n)) => *n += 1,
+                None => counts.push((v, 1)),
+            }
+        }
+        counts.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        counts
+            .iter()
+            .map(|(v, n)| format!("{v} ({n} run{})", if *n == 1 { "" } else { "s" }))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+    let origins = || rows.iter().map(|r| &r.summary.origin);
+    let mut created: Vec<&str> = rows
+        .iter()
+        .map(|r| r.summary.created.as_str())
+        .filter(|c| !c.is_empty())
+        .collect();
+    created.sort_unstable();
+    let span = match (created.first(), created.last()) {
+        (Some(a), Some(b)) if a == b => format!(", started {a}"),
+        (Some(a), Some(b)) => format!(", started between {a} and {b}"),
+        _ => String::new(),
+    };
+    let analyzer = schemas::Origin {
+        commit: sim::origin::COMMIT.into(),
+        tree: sim::origin::TREE.into(),
+        ..Default::default()
+    };
+    format!(
+        "**Provenance.** Recorded by the engine of commit {}; build {}; vector path {}; threads per run {}; \
+         host {}{span}. Report written by the analyzer of commit {} (full commits and command lines: \
+         `analyze summary --provenance`).\n\n",
+        tally(origins().map(|o| o.engine())),
+        tally(origins().map(|o| o.profile.clone())),
+        tally(origins().map(|o| o.vector_path.clone())),
+        tally(origins().map(|o| if o.threads == 0 {
+            String::new()
+        } else {
+            o.threads.to_string()
+        })),
+        tally(origins().map(|o| o.host_cpu.clone())),
+        analyzer.engine(),
+    )
+}
+
 /// A fraction as a signed percentage with one decimal.
 fn percent(v: f64) -> String {
     format!("{:+.1} %", 100.0 * v)
 }
 
+/// Mean and sample standard deviation.
 fn mean_sd(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
     let m = v.iter().sum::<f64>() / n;
@@ -430,6 +494,8 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         },
         dir.display()
     );
+
+    md += &provenance_paragraph(&runs);
 
     // Tables of every run and of the geometry.
     let table = runs_table(&runs);

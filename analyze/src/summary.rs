@@ -58,6 +58,10 @@ pub struct Summary {
     pub collapse_stop: String,
     /// Budget closure relative to the energy dissipated.
     pub energy_closure: f64,
+    /// Which engine made the run, where and how (empty for older files).
+    pub origin: schemas::Origin,
+    /// When the run started (RFC 3339, UTC).
+    pub created: String,
 }
 
 /// The outer edge of the deposit on one side (`sign` = +1 right, −1 left):
@@ -156,6 +160,8 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
         time: if f.phase == 1 { f.time } else { f64::NAN },
         collapse_stop: rec.summary.collapse_stop.clone().unwrap_or_default(),
         energy_closure: energy::closure(&obs).relative,
+        origin: rec.provenance.origin.clone(),
+        created: rec.provenance.created.clone(),
     })
 }
 
@@ -184,6 +190,7 @@ pub fn table(summaries: &[Summary]) -> Table {
         ("collapse_stop", ""),
         ("energy_closure", ""),
         ("time", "T"),
+        ("engine", ""),
     ]);
     for s in summaries {
         let front = s.front_left.max(s.front_right);
@@ -210,6 +217,39 @@ pub fn table(summaries: &[Summary]) -> Table {
             Cell::Text(s.collapse_stop.clone()),
             Cell::Number(s.energy_closure),
             Cell::Number(s.time),
+            Cell::Text(s.origin.engine()),
+        ]);
+    }
+    t
+}
+
+/// Where each run came from: the engine's commit (short, "-dirty" when its
+/// tree was), build profile, vector path, host CPU, threads, start time and
+/// command line.
+pub fn provenance_table(summaries: &[Summary]) -> Table {
+    let mut t = Table::new(&[
+        ("file", ""),
+        ("engine", ""),
+        ("engine_commit", ""),
+        ("build_profile", ""),
+        ("vector_path", ""),
+        ("host_cpu", ""),
+        ("threads", ""),
+        ("created", ""),
+        ("command_line", ""),
+    ]);
+    for s in summaries {
+        let o = &s.origin;
+        t.rows.push(vec![
+            Cell::Text(s.file.clone()),
+            Cell::Text(o.engine()),
+            Cell::Text(o.commit.clone()),
+            Cell::Text(o.profile.clone()),
+            Cell::Text(o.vector_path.clone()),
+            Cell::Text(o.host_cpu.clone()),
+            Cell::Integer(o.threads as i64),
+            Cell::Text(s.created.clone()),
+            Cell::Text(o.command_line.clone()),
         ]);
     }
     t

@@ -60,6 +60,51 @@ pub struct Provenance {
     pub placement_height: f64,
     /// A run restarted from a recorded preparation: that file and frame.
     pub prepared_from: Option<String>,
+    /// Which engine made the run, and where and how it ran.
+    pub origin: Origin,
+}
+
+/// Which engine made a run and where it ran. Every field is empty (and
+/// `threads` 0) in files written before these were recorded.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Origin {
+    /// The engine's git commit (40 hex digits), or "unknown" when it was
+    /// built outside a git checkout.
+    pub commit: String,
+    /// "clean", or "dirty" when tracked files differed from `commit` at
+    /// build time, or "unknown".
+    pub tree: String,
+    /// The build profile and optimisation level, e.g. "release, opt-level 3".
+    pub profile: String,
+    /// The widest vector unit the build uses: "avx512", "avx2" or "scalar".
+    pub vector_path: String,
+    /// The target features the build was compiled for, comma separated.
+    pub target_features: String,
+    /// The CPU model of the host that ran it.
+    pub host_cpu: String,
+    /// Threads the simulation ran on.
+    pub threads: u64,
+    /// The command line that started the run, each argument shell-quoted.
+    pub command_line: String,
+}
+
+impl Origin {
+    /// The commit in short form, with "-dirty" for a dirty tree: "01df657",
+    /// "01df657-dirty"; "unrecorded" for a file written before commits were.
+    pub fn engine(&self) -> String {
+        if self.commit.is_empty() {
+            return "unrecorded".into();
+        }
+        let short = if self.commit.len() >= 7 && self.commit.bytes().all(|b| b.is_ascii_hexdigit()) {
+            &self.commit[..7]
+        } else {
+            &self.commit[..]
+        };
+        match self.tree.as_str() {
+            "dirty" => format!("{short}-dirty"),
+            _ => short.to_string(),
+        }
+    }
 }
 
 /// The two phases; the recorded time has its origin at wall removal, so

@@ -10,7 +10,7 @@ pub mod writer;
 pub mod xdmf;
 
 pub use frame::{
-    Contacts, Frame, Observables, Phase, Provenance, RunSummary, StaticData, Status, WallContacts, WallInfo,
+    Contacts, Frame, Observables, Origin, Phase, Provenance, RunSummary, StaticData, Status, WallContacts, WallInfo,
 };
 pub use reader::{ReadError, Recording};
 pub use writer::{WriteError, WriteOptions, Writer, partial_path};

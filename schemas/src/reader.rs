@@ -9,7 +9,9 @@ use hdf5::types::VarLenUnicode;
 use hdf5::{Dataset, File, H5Type, Location};
 use ndarray::s;
 
-use crate::frame::{Contacts, Frame, Observables, Provenance, RunSummary, StaticData, Status, WallContacts, WallInfo};
+use crate::frame::{
+    Contacts, Frame, Observables, Origin, Provenance, RunSummary, StaticData, Status, WallContacts, WallInfo,
+};
 use crate::layout;
 use crate::xdmf::{FrameIndex, SidecarInfo};
 
@@ -277,6 +279,16 @@ impl Recording {
             dt: attr::<f64>(&params, "dt").unwrap_or(f64::NAN),
             placement_height: attr::<f64>(&params, "placement_height").unwrap_or(f64::NAN),
             prepared_from,
+            origin: Origin {
+                commit: attr_str(&run, "engine_commit").unwrap_or_default(),
+                tree: attr_str(&run, "engine_tree").unwrap_or_default(),
+                profile: attr_str(&run, "build_profile").unwrap_or_default(),
+                vector_path: attr_str(&run, "vector_path").unwrap_or_default(),
+                target_features: attr_str(&run, "target_features").unwrap_or_default(),
+                host_cpu: attr_str(&run, "host_cpu").unwrap_or_default(),
+                threads: attr::<u64>(&run, "threads").unwrap_or(0),
+                command_line: attr_str(&run, "command_line").unwrap_or_default(),
+            },
         };
         self.status = Status::parse(&attr_str(&run, "status").unwrap_or_else(|| "running".into()));
         self.summary = RunSummary {

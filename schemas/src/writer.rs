@@ -624,6 +624,15 @@ impl Writer {
         set_str(&run, "program_version", &prov.program_version)?;
         set_str(&run, "created", &prov.created)?;
         set_str(&run, "prepared_from", prov.prepared_from.as_deref().unwrap_or(""))?;
+        let origin = &prov.origin;
+        set_str(&run, "engine_commit", &origin.commit)?;
+        set_str(&run, "engine_tree", &origin.tree)?;
+        set_str(&run, "build_profile", &origin.profile)?;
+        set_str(&run, "vector_path", &origin.vector_path)?;
+        set_str(&run, "target_features", &origin.target_features)?;
+        set_str(&run, "host_cpu", &origin.host_cpu)?;
+        set_scalar(&run, "threads", origin.threads)?;
+        set_str(&run, "command_line", &origin.command_line)?;
         set_scalar(&run, "frames", 0u64)?;
         file.create_group(layout::CHECKPOINTS)?;
         file.flush()?;

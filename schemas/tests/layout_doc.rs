@@ -87,3 +87,41 @@ fn layout_md_lists_exactly_what_is_written_with_units() {
         }
     }
 }
+
+/// The `run` group's attributes are each named in LAYOUT.md's section on
+/// run status and provenance, and the provenance it lists is written.
+#[test]
+fn layout_md_names_every_run_attribute() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/LAYOUT.md")).unwrap();
+    let start = text.find("## Run status and provenance").expect("the section");
+    let section = &text[start..start + text[start..].find("\n## Checkpoints").expect("the next section")];
+    let dir = std::env::temp_dir().join(format!("schemas-doc-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.h5");
+    let st = support::statics(3, 1);
+    let mut w = Writer::create(&path, &st, &support::provenance(), WriteOptions::default()).unwrap();
+    w.append(&support::frame(&st, 0, false)).unwrap();
+    w.finish(&Status::Completed).unwrap();
+    let file = hdf5::File::open(&path).unwrap();
+    let names = file.group(layout::RUN).unwrap().attr_names().unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    for name in &names {
+        assert!(
+            section.contains(&format!("`{name}`")),
+            "run attribute {name} is not in LAYOUT.md"
+        );
+    }
+    let provenance = [
+        "engine_commit",
+        "engine_tree",
+        "build_profile",
+        "vector_path",
+        "target_features",
+        "host_cpu",
+        "threads",
+        "command_line",
+    ];
+    for name in provenance {
+        assert!(names.iter().any(|n| n == name), "{name} is not written");
+    }
+}

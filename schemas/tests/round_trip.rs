@@ -38,6 +38,8 @@ fn round_trip(grains: usize, nl: usize) {
     let r = Recording::open(&path).unwrap();
     assert_eq!(r.statics, st);
     assert_eq!(r.provenance, provenance());
+    assert_eq!(r.provenance.origin.engine(), "0123456-dirty");
+    assert_eq!(Origin::default().engine(), "unrecorded");
     assert_eq!(r.status, Status::Completed);
     assert_eq!(r.summary, summary);
     assert_eq!(r.frames(), 4);

@@ -404,7 +404,9 @@ fn copy_lanes(dst: &mut [f64], src: &[f64]) {
     }
 }
 
-/// [`compute`] with the widest vector unit of this processor.
+/// [`compute`] with the widest vector unit the build targets. The choice is
+/// made at compile time (`target-cpu`), never at run time, so that a
+/// build's vector path is fixed and recorded (`crate::origin::VECTOR_PATH`).
 #[inline(always)]
 pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     law: &L,
@@ -415,12 +417,12 @@ pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F (checked above).
+        if cfg!(target_feature = "avx512f") {
+            // SAFETY: the build targets processors with AVX-512F.
             return unsafe { compute_avx512::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2 (checked above).
+        if cfg!(target_feature = "avx2") {
+            // SAFETY: the build targets processors with AVX2.
             return unsafe { compute_avx2::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
         }
     }

@@ -12,6 +12,7 @@ pub mod integrator;
 pub mod law;
 pub mod neighbour;
 pub mod numbering;
+pub mod origin;
 
 pub mod par;
 pub mod team;

@@ -114,6 +114,7 @@ pub fn provenance(column: &Column, prepared_from: Option<String>) -> Provenance 
         dt: column.world.settings().dt,
         placement_height: column.placement_height,
         prepared_from,
+        origin: crate::origin::of_this_run(column.world.settings().threads),
     }
 }
 

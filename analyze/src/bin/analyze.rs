@@ -101,6 +101,10 @@ enum Command {
         /// final frame by default); the column `time` gives the frame's time.
         #[arg(long)]
         at: Option<f64>,
+        /// Print where each run came from instead: the engine's commit (and whether its tree
+        /// was dirty), build profile, vector path, host CPU, threads, start time, command line.
+        #[arg(long)]
+        provenance: bool,
         #[command(flatten)]
         out: TableOutput,
     },
@@ -534,6 +538,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             front_bin,
             front_gap,
             at,
+            provenance,
             out,
         } => {
             anyhow::ensure!(
@@ -551,6 +556,9 @@ fn run(command: Command) -> anyhow::Result<()> {
             for f in &files {
                 let rec = Recording::open(f)?;
                 rows.push(summary::summarize_at(&rec, opts, at)?);
+            }
+            if provenance {
+                return emit(&summary::provenance_table(&rows), &out, true);
             }
             emit(&summary::table(&rows), &out, true)
         }

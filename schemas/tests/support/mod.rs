@@ -95,5 +95,15 @@ pub fn provenance() -> Provenance {
         dt: 1e-4,
         placement_height: 12.5,
         prepared_from: None,
+        origin: Origin {
+            commit: "0123456789abcdef0123456789abcdef01234567".into(),
+            tree: "dirty".into(),
+            profile: "release, opt-level 3".into(),
+            vector_path: "avx2".into(),
+            target_features: "avx,avx2,sse2".into(),
+            host_cpu: "Test CPU".into(),
+            threads: 2,
+            command_line: "sim run 'a b.toml'".into(),
+        },
     }
 }
