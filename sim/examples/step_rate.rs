@@ -150,16 +150,7 @@ fn main() -> anyhow::Result<()> {
     let n = w.discs.len() as f64;
     let rate = steps as f64 * n / seconds;
     let per = |d: std::time::Duration| d.as_secs_f64() / (steps as f64 * n) * 1e9;
-    // Over the grains in id order, so that a renumbering alone changes nothing.
-    let by_id = |v: &[f64]| {
-        let mut out = Vec::new();
-        sim::numbering::by_id(&w.numbering().grain_id, v, &mut out);
-        out
-    };
-    let checksum = [&w.grains.x, &w.grains.y, &w.grains.vx, &w.grains.omega]
-        .into_iter()
-        .flat_map(|v| by_id(v))
-        .fold(0u64, |h, v| h.rotate_left(7) ^ v.to_bits());
+    let checksum = sim::checksum::state(w);
     println!(
         "{} discs, {steps} steps, {threads} thread(s): median {:.3} s = {:.2} M particle-steps/s \
          (fastest {:.2} M; runs {:.3}..{:.3} s)",

@@ -4,6 +4,7 @@
 
 pub mod alloc;
 pub mod batch;
+pub mod checksum;
 pub mod contact;
 pub mod failure;
 pub mod forces;

@@ -190,6 +190,15 @@ fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
     c.arg("--from").arg(&one_go);
     run_ok(c);
     let (a, b) = (Recording::open(&one_go).unwrap(), Recording::open(&restarted).unwrap());
+    // Provenance: the engine that made the run, its path, threads and command.
+    let origin = &b.provenance.origin;
+    assert_eq!(origin.commit, sim::origin::COMMIT);
+    assert_eq!(origin.tree, sim::origin::TREE);
+    assert_eq!(origin.vector_path, sim::origin::VECTOR_PATH);
+    assert_eq!(origin.threads, 1);
+    assert!(!origin.host_cpu.is_empty() && !origin.profile.is_empty());
+    assert!(origin.command_line.contains(" run ") && origin.command_line.contains("--from"));
+    assert!(origin.command_line.contains("restarted.h5"), "{}", origin.command_line);
     assert!(
         b.provenance
             .prepared_from

@@ -63,8 +63,27 @@ fn a_miniature_sweep_is_recorded_and_reported() {
             assert!(md.contains(&format!("({figure}.{ext})")), "report links {figure}.{ext}");
         }
     }
-    // The runs table: the sweep's widths, physical values.
+    // The report names the engine that recorded the runs and the analyzer that wrote it.
+    let engine = match (sim::origin::COMMIT, sim::origin::TREE) {
+        ("unknown", _) => "unknown".to_string(),
+        (c, "dirty") => format!("{}-dirty", &c[..7]),
+        (c, _) => c[..7].to_string(),
+    };
+    assert!(
+        md.contains(&format!("Recorded by the engine of commit {engine} (4 runs)")),
+        "report lacks its provenance ({engine})"
+    );
+    assert!(md.contains(&format!("Report written by the analyzer of commit {engine}")));
+    // The runs table: the sweep's widths, physical values, the engine of each run.
     let runs = std::fs::read_to_string(report.join("runs.csv")).unwrap();
+    assert_eq!(
+        runs.lines()
+            .skip(1)
+            .filter(|l| l.contains(&format!(",{engine},")))
+            .count(),
+        4,
+        "runs.csv names the engine of every run"
+    );
     let mut lines = runs.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| {
