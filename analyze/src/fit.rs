@@ -297,7 +297,7 @@ pub fn seed_means(points: &[&Point]) -> Vec<(f64, f64, f64, usize)> {
 }
 
 /// Splits one CSV line (fields may be quoted with "").
-fn csv_fields(line: &str) -> Vec<String> {
+pub(crate) fn csv_fields(line: &str) -> Vec<String> {
     let (mut fields, mut field, mut quoted) = (Vec::new(), String::new(), false);
     let mut chars = line.chars().peekable();
     while let Some(c) = chars.next() {

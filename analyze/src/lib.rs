@@ -11,6 +11,7 @@ pub mod orientation;
 pub mod plot;
 pub mod profile;
 pub mod report;
+pub mod reproduce;
 pub mod snapshot;
 pub mod summary;
 pub mod table;

@@ -104,6 +104,35 @@ fn a_miniature_sweep_is_recorded_and_reported() {
         assert!(r[excess - 1] > 0.0, "the column spread: {r:?}");
         assert!(r[closure - 1] < 0.02, "energy budget closes: {r:?}");
     }
+    // The recordings reproduce their own report to every digit, and a report that
+    // differs in one digit of one run is caught, naming that run.
+    let recordings: Vec<PathBuf> = (0..4).map(|k| dir.join(format!("run-{k:04}.h5"))).collect();
+    let check = |csv: &std::path::Path| {
+        Command::new(binary("analyze"))
+            .arg("check")
+            .arg(csv)
+            .args(&recordings)
+            .output()
+            .unwrap()
+    };
+    let same = check(&report.join("runs.csv"));
+    assert!(same.status.success(), "{}", String::from_utf8_lossy(&same.stderr));
+    assert!(String::from_utf8_lossy(&same.stdout).contains("all 4 runs reproduce"));
+    // H0 of the first run moved to the next representable f64: its last digit changes.
+    let first = runs.lines().nth(1).unwrap();
+    let h0 = first.split(',').nth(col("H0 [L]")).unwrap();
+    let next = f64::from_bits(h0.parse::<f64>().unwrap().to_bits() + 1);
+    let altered = runs.replacen(&format!(",{h0},"), &format!(",{next:e},"), 1);
+    assert_ne!(altered, runs, "the altered table differs");
+    let altered_csv = dir.join("altered-runs.csv");
+    std::fs::write(&altered_csv, altered).unwrap();
+    let differ = check(&altered_csv);
+    let err = String::from_utf8_lossy(&differ.stderr);
+    assert_eq!(differ.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("1 of 4 runs differ") && err.contains(first.split(',').next().unwrap()),
+        "{err}"
+    );
     // Narrower columns of the same grains stand taller and run out farther (in R0).
     let (tall, short): (Vec<&Vec<f64>>, Vec<&Vec<f64>>) = rows.iter().partition(|r| r[r0 - 1] == 1.5);
     assert!(tall.iter().all(|t| {

@@ -234,6 +234,18 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Does a rerun reproduce a committed report? Each recording's H0 and R∞/R0 against the
+    /// row of the same file name in a report's runs.csv, to every digit, with the engine of
+    /// each side. Exit code 1 when any differs or has no row.
+    Check {
+        /// The committed table (runs.csv of `analyze report`).
+        runs_csv: PathBuf,
+        /// The rerun's recordings (HDF5), matched by file name.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        #[command(flatten)]
+        out: TableOutput,
+    },
     /// Kinetic, potential and dissipated energy against time, and the budget's closure.
     Energy {
         /// Recorded runs (HDF5); with several, each is analysed in turn and output files get `-<run>` added.
@@ -385,6 +397,32 @@ fn run(command: Command) -> anyhow::Result<()> {
         return Ok(());
     }
     match command {
+        Command::Check { runs_csv, files, out } => {
+            let comparisons = analyze::reproduce::compare(&runs_csv, &files)?;
+            emit(&analyze::reproduce::table(&comparisons), &out, true)?;
+            let differ: Vec<&str> = comparisons
+                .iter()
+                .filter(|c| !c.identical())
+                .map(|c| c.file.as_str())
+                .collect();
+            if differ.is_empty() {
+                println!(
+                    "all {} runs reproduce {} to every digit",
+                    comparisons.len(),
+                    runs_csv.display()
+                );
+                Ok(())
+            } else {
+                eprintln!(
+                    "{} of {} runs differ from {}: {}",
+                    differ.len(),
+                    comparisons.len(),
+                    runs_csv.display(),
+                    differ.join(", ")
+                );
+                std::process::exit(1);
+            }
+        }
         Command::Report { dir, output } => {
             let out = output.unwrap_or_else(|| dir.join("report"));
             let r = analyze::report::report(&dir, &out)?;
