@@ -244,6 +244,8 @@ pub enum Runout {
     Excess,
     /// The robust front over R0 (the larger side).
     Front,
+    /// The study's own measure: the farthest grain centre over R0.
+    Centre,
 }
 
 impl Runout {
@@ -253,6 +255,7 @@ impl Runout {
             Runout::Ratio => "R_inf/R0",
             Runout::Excess => "(R_inf-R0)/R0",
             Runout::Front => "front/R0",
+            Runout::Centre => "R_centre/R0",
         }
     }
 }
@@ -618,6 +621,7 @@ impl Runout {
                 Runout::Ratio => s.runout / r0,
                 Runout::Excess => (s.runout - r0) / r0,
                 Runout::Front => s.front_left.max(s.front_right) / r0,
+                Runout::Centre => s.runout_centre / r0,
             },
         }
     }

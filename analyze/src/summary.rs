@@ -45,6 +45,9 @@ pub struct Summary {
     pub aspect_ratio: f64,
     /// R∞: max |x_k| + r_k of the final frame.
     pub runout: f64,
+    /// The study's own measure of the runout: max |X_g| over the grains'
+    /// centres (of mass) in the final frame.
+    pub runout_centre: f64,
     /// Robust fronts, as distances from x = 0, left and right.
     pub front_left: f64,
     pub front_right: f64,
@@ -130,6 +133,12 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
     let x: Vec<f64> = f.disc_position.iter().step_by(2).copied().collect();
     let y: Vec<f64> = f.disc_position.iter().skip(1).step_by(2).copied().collect();
     let runout = x.iter().zip(r).map(|(x, r)| x.abs() + r).fold(f64::MIN, f64::max);
+    let runout_centre = f
+        .grain_position
+        .iter()
+        .step_by(2)
+        .map(|x| x.abs())
+        .fold(f64::MIN, f64::max);
     let final_height = y.iter().zip(r).map(|(y, r)| y + r).fold(f64::MIN, f64::max);
     let r0 = rec.provenance.half_width;
     let h0 = rec.summary.initial_height.unwrap_or(f64::NAN);
@@ -149,6 +158,7 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
         initial_height: h0,
         aspect_ratio: h0 / r0,
         runout,
+        runout_centre,
         front_left: front(&x, r, -1.0, opts),
         front_right: front(&x, r, 1.0, opts),
         final_height,
@@ -180,6 +190,8 @@ pub fn table(summaries: &[Summary]) -> Table {
         ("R_inf", "L"),
         ("R_inf/R0", ""),
         ("(R_inf-R0)/R0", ""),
+        ("R_centre", "L"),
+        ("R_centre/R0", ""),
         ("front_left", "L"),
         ("front_right", "L"),
         ("front/R0", ""),
@@ -207,6 +219,8 @@ pub fn table(summaries: &[Summary]) -> Table {
             Cell::Number(s.runout),
             Cell::Number(s.runout / s.half_width),
             Cell::Number((s.runout - s.half_width) / s.half_width),
+            Cell::Number(s.runout_centre),
+            Cell::Number(s.runout_centre / s.half_width),
             Cell::Number(s.front_left),
             Cell::Number(s.front_right),
             Cell::Number(front / s.half_width),

@@ -87,6 +87,7 @@ fn synthetic_deposit_gives_its_runout_front_and_height() {
 
     let s = summarize(&Recording::open(&path).unwrap(), FrontOptions::default()).unwrap();
     assert_eq!(s.runout, 12.3, "the farthest disc edge, lone grain included");
+    assert_eq!(s.runout_centre, 12.0, "the study's measure: the farthest grain centre");
     assert!((s.front_right - 5.7).abs() < 1e-12, "right front {}", s.front_right);
     assert!((s.front_left - 6.3).abs() < 1e-12, "left front {}", s.front_left);
     assert!((s.final_height - 1.1).abs() < 1e-12);
@@ -127,6 +128,8 @@ fn a_recorded_collapse_summarises_within_physical_bounds() {
     let s = summarize(&Recording::open(&path).unwrap(), FrontOptions::default()).unwrap();
     assert_eq!(s.runout, outcome.runout, "same definition as the engine's");
     assert_eq!(s.final_height, outcome.final_height);
+    let farthest_centre = column.world.grains.x.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert_eq!(s.runout_centre, farthest_centre, "the farthest grain centre");
     assert!(s.runout > s.half_width, "the column spread beyond its walls");
     assert!(s.front_left.max(s.front_right) <= s.runout && s.front_left > 0.0 && s.front_right > 0.0);
     assert!(s.final_height < s.initial_height, "the column got lower");
