@@ -9,6 +9,7 @@ pub mod contact;
 pub mod failure;
 pub mod forces;
 pub mod grains;
+pub mod impact;
 pub mod integrator;
 pub mod law;
 pub mod neighbour;

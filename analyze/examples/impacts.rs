@@ -1,0 +1,158 @@
+//! Oblique impacts of a disc on the floor (Chung & Ooi 2011, tests 6–7 at
+//! constant normal speed; the linear-spring–Coulomb model of MODEL.md §3):
+//! the rebound tangential velocity, angular velocity and rebound angle of
+//! the contact point against the angle of incidence, for the model
+//! integrated on its own (`sim::impact`, 20 000 steps per contact; also
+//! with the lever arm r instead of r − δ/2, as LAMMPS's walls take it), the
+//! engine (100 steps per contact, and 25: the `linear` default of 50 per
+//! period), the closed form of the sliding limit and, when given, LAMMPS
+//! (`bench/impacts.sh` writes its CSV). Prints each code's largest
+//! deviation from the model and draws three figures.
+//!
+//! ```text
+//! cargo run --release -p analyze --example impacts -- [--lammps FILE.csv] [-o DIR]
+//! ```
+//!
+//! The LAMMPS CSV has the columns angle (deg), v_t, ω, v_n after the contact.
+
+use std::path::PathBuf;
+
+use analyze::plot::{Series, line_chart};
+use sim::impact::{Impact, Rebound};
+
+/// Incidence angles of the sweep (deg).
+const ANGLES: std::ops::RangeInclusive<u32> = 1..=89;
+
+fn impact(angle_deg: f64) -> Impact {
+    Impact {
+        radius: 0.3,
+        density: 8.0,
+        stiffness: 5714.644,
+        damping: 0.0,
+        friction: 0.3,
+        tangential: angle_deg.to_radians().tan(),
+        spin: 0.0,
+        normal: 1.0,
+    }
+}
+
+fn lammps(path: &PathBuf) -> anyhow::Result<Vec<(f64, Rebound)>> {
+    let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1).filter(|(_, l)| !l.trim().is_empty()) {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|f| f.trim().parse())
+            .collect::<Result<_, _>>()
+            .map_err(|e| anyhow::anyhow!("{} line {}: {e}", path.display(), k + 1))?;
+        anyhow::ensure!(
+            v.len() == 4,
+            "{} line {}: expected angle,v_t,omega,v_n",
+            path.display(),
+            k + 1
+        );
+        rows.push((
+            v[0],
+            Rebound {
+                tangential: v[1],
+                spin: v[2],
+                normal: v[3],
+            },
+        ));
+    }
+    Ok(rows)
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|k| args.get(k + 1))
+            .map(PathBuf::from)
+    };
+    let out = value("-o").unwrap_or_else(|| PathBuf::from("docs/verification"));
+    let peer = value("--lammps").map(|p| lammps(&p)).transpose()?;
+
+    // (name, [(angle, rebound)]) per code.
+    let sweep = |f: &dyn Fn(&Impact) -> Rebound| -> Vec<(f64, Rebound)> {
+        ANGLES.map(|a| (a as f64, f(&impact(a as f64)))).collect()
+    };
+    let model = sweep(&|i| i.model(20_000.0));
+    let surface_arm = sweep(&|i| i.model_with_surface_arm(20_000.0));
+    let mut codes: Vec<(String, Vec<(f64, Rebound)>)> = vec![
+        ("sim, 100 steps per contact".into(), sweep(&|i| i.simulated(100.0))),
+        (
+            "sim, 25 steps per contact (linear default)".into(),
+            sweep(&|i| i.simulated(25.0)),
+        ),
+    ];
+    if let Some(rows) = peer {
+        codes.push(("LAMMPS, 100 steps per contact".into(), rows));
+    }
+    let limit: Vec<(f64, Rebound)> = ANGLES
+        .map(|a| (a as f64, impact(a as f64)))
+        .filter(|(_, i)| i.slides_throughout())
+        .map(|(a, i)| (a, i.sliding_limit()))
+        .collect();
+
+    let r = 0.3;
+    // Each quantity of a rebound at an angle of incidence (deg), v_n0 = 1.
+    type Quantity = (&'static str, &'static str, fn(f64, &Rebound) -> f64);
+    let quantities: [Quantity; 3] = [
+        ("tangential", "tangential restitution v_t / v_t0 (centre)", |a, b| {
+            b.tangential / a.to_radians().tan()
+        }),
+        ("spin", "rebound angular velocity r·ω / v_n0", |_, b| b.spin * 0.3),
+        ("angle", "rebound angle of the contact point (deg)", |_, b| b.angle(0.3)),
+    ];
+    println!("largest deviation from the model (the model integrated on its own, 20 000 steps per contact):");
+    for (name, label, of) in quantities {
+        let curve = |rows: &[(f64, Rebound)]| rows.iter().map(|(a, b)| (*a, of(*a, b))).collect::<Vec<_>>();
+        let mut series = vec![Series {
+            name: "model (MODEL.md §3, integrated on its own)".into(),
+            points: curve(&model),
+        }];
+        for (code, rows) in &codes {
+            let worst = rows
+                .iter()
+                .filter_map(|(a, b)| {
+                    let m = model.iter().find(|(am, _)| (am - a).abs() < 1e-9)?;
+                    Some((of(*a, b) - of(*a, &m.1)).abs())
+                })
+                .fold(0.0f64, f64::max);
+            let worst_surface = rows
+                .iter()
+                .filter_map(|(a, b)| {
+                    let m = surface_arm.iter().find(|(am, _)| (am - a).abs() < 1e-9)?;
+                    Some((of(*a, b) - of(*a, &m.1)).abs())
+                })
+                .fold(0.0f64, f64::max);
+            println!("  {name:<10} {code:<45} {worst:.4}   (from the model with lever arm r: {worst_surface:.4})");
+            series.push(Series {
+                name: code.clone(),
+                points: curve(rows),
+            });
+        }
+        series.push(Series {
+            name: "model with lever arm r (contact point on the surface)".into(),
+            points: curve(&surface_arm),
+        });
+        series.push(Series {
+            name: "sliding limit (closed form)".into(),
+            points: curve(&limit),
+        });
+        for ext in ["png", "svg"] {
+            let path = out.join(format!("oblique-{name}.{ext}"));
+            line_chart(
+                &path,
+                &format!("Oblique impact on the floor, μ = 0.3, r = {r}, v_n0 = 1, undamped"),
+                "angle of incidence atan(v_t0 / v_n0) (deg)",
+                label,
+                &series,
+            )?;
+        }
+        println!("wrote {}", out.join(format!("oblique-{name}.png")).display());
+    }
+    Ok(())
+}

@@ -1,0 +1,168 @@
+//! Single impacts of one disc on the floor, the particle-level benchmark of
+//! contact models (Chung & Ooi 2011): the engine's rebound, and the
+//! reference it is verified against — the linear-spring–Coulomb model of
+//! MODEL.md §3 for one disc–floor contact, integrated on its own at a fine
+//! step. Used by the verification tests (`sim/tests/verification_impacts.rs`)
+//! and the benchmark figure (`bench/impacts.sh`).
+
+use crate::contact::ContactParams;
+use crate::grains::{GrainSpec, disc_inertia, disc_mass};
+use crate::law::{Law, Linear};
+use crate::walls::Wall;
+use crate::world::{World, WorldSettings};
+use std::f64::consts::PI;
+
+/// One disc meeting the floor with the `linear` law, no gravity, no drag.
+#[derive(Clone, Copy, Debug)]
+pub struct Impact {
+    /// r (L) and ρ (M L⁻³; the disc has the mass and inertia of a sphere).
+    pub radius: f64,
+    pub density: f64,
+    /// κ_n = κ_t (force per length), β_n (force per speed), μ.
+    pub stiffness: f64,
+    pub damping: f64,
+    pub friction: f64,
+    /// Before the contact: tangential velocity v_t (along +x), spin ω
+    /// (counter-clockwise), normal speed v_n > 0 towards the floor.
+    pub tangential: f64,
+    pub spin: f64,
+    pub normal: f64,
+}
+
+/// After the contact: v_t, ω and the normal speed v_n > 0 away from the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rebound {
+    pub tangential: f64,
+    pub spin: f64,
+    pub normal: f64,
+}
+
+impl Rebound {
+    /// The rebound angle of the contact point, atan((v_t + ω·r)/v_n), in degrees.
+    pub fn angle(&self, radius: f64) -> f64 {
+        (self.tangential + self.spin * radius).atan2(self.normal).to_degrees()
+    }
+}
+
+impl Impact {
+    pub fn mass(&self) -> f64 {
+        disc_mass(self.radius, self.density)
+    }
+
+    /// The undamped contact duration π·√(m/κ).
+    pub fn duration(&self) -> f64 {
+        PI * (self.mass() / self.stiffness).sqrt()
+    }
+
+    /// The engine's rebound at `steps` per undamped contact duration.
+    pub fn simulated(&self, steps: f64) -> Rebound {
+        let settings = WorldSettings {
+            gravity: [0.0, 0.0],
+            law: Law::Linear(Linear {
+                stiffness: self.stiffness,
+            }),
+            contact: ContactParams {
+                normal_damping: self.damping,
+                friction: self.friction,
+                tangential_stiffness: self.stiffness,
+                clamp_attractive: false,
+            },
+            density: self.density,
+            drag: 0.0,
+            rotational_drag: 0.0,
+            dt: self.duration() / steps,
+            skin: 0.1,
+            threads: 1,
+        };
+        let disc = GrainSpec {
+            vx: self.tangential,
+            vy: -self.normal,
+            omega: self.spin,
+            ..GrainSpec::disc(0.0, self.radius + 1e-3, self.radius)
+        };
+        let mut w = World::new(&[disc], vec![Wall::floor()], settings);
+        let mut touched = false;
+        loop {
+            w.step().expect("a single impact stays finite");
+            let touching = w.grains.y[0] < self.radius;
+            touched |= touching;
+            if touched && !touching {
+                return Rebound {
+                    tangential: w.grains.vx[0],
+                    spin: w.grains.omega[0],
+                    normal: w.grains.vy[0],
+                };
+            }
+        }
+    }
+
+    /// The model's rebound, integrated on its own by semi-implicit Euler at
+    /// `steps` per undamped contact duration: F_n = κ·δ + β·δ̇; the contact
+    /// point, in the middle of the overlap at a = r − δ/2 from the centre,
+    /// slips at u = v_t + ω·a; the spring ξ grows by u·dt and its force
+    /// −κ·ξ is capped at μ·|F_n|, ξ cut back to the cap when sliding.
+    pub fn model(&self, steps: f64) -> Rebound {
+        self.integrate(steps, 0.5)
+    }
+
+    /// [`Self::model`] with the lever arm r, the contact point on the
+    /// disc's undeformed surface (as LAMMPS's `fix wall/gran` places it),
+    /// instead of in the middle of the overlap.
+    pub fn model_with_surface_arm(&self, steps: f64) -> Rebound {
+        self.integrate(steps, 0.0)
+    }
+
+    /// The model with the lever arm a = r − `inset`·δ.
+    fn integrate(&self, steps: f64, inset: f64) -> Rebound {
+        let (m, r, k) = (self.mass(), self.radius, self.stiffness);
+        let j = disc_inertia(m, r);
+        let dt = self.duration() / steps;
+        let (mut overlap, mut vn, mut vt, mut omega, mut xi) =
+            (0.0f64, self.normal, self.tangential, self.spin, 0.0f64);
+        loop {
+            let normal = k * overlap + self.damping * vn;
+            let arm = r - inset * overlap.max(0.0);
+            xi += (vt + omega * arm) * dt;
+            let mut tangential = -k * xi;
+            let cap = self.friction * normal.abs();
+            if tangential.abs() > cap {
+                tangential = -cap * xi.signum();
+                xi = xi.signum() * cap / k;
+            }
+            vn -= normal / m * dt;
+            vt += tangential / m * dt;
+            omega += tangential * arm / j * dt;
+            overlap += vn * dt;
+            if overlap <= 0.0 && vn < 0.0 {
+                return Rebound {
+                    tangential: vt,
+                    spin: omega,
+                    normal: -vn,
+                };
+            }
+        }
+    }
+
+    /// Whether an undamped impact slides throughout: the slip u = v_t + ω·r
+    /// exceeds what the friction impulse 2μ·m·v_n can remove, (7/2)·2μ·v_n,
+    /// with a margin of 5 %.
+    pub fn slides_throughout(&self) -> bool {
+        (self.tangential + self.spin * self.radius).abs() > 1.05 * 3.5 * 2.0 * self.friction * self.normal
+    }
+
+    /// The closed form of an undamped impact that slides throughout:
+    /// v_t − 2μ·v_n·s and ω − 5μ·v_n·s/r·⟨a⟩/r with s the sign of the slip,
+    /// e = 1. The lever arm a = r − δ/2 has the mean ⟨a⟩/r = 1 − π·δ_max/(8r)
+    /// over the contact (δ weighted by F_n ∝ δ = δ_max·sin(ω0·t)), with
+    /// δ_max = v_n·√(m/κ).
+    pub fn sliding_limit(&self) -> Rebound {
+        let s = (self.tangential + self.spin * self.radius).signum();
+        let delta_max = self.normal * (self.mass() / self.stiffness).sqrt();
+        let arm = 1.0 - PI * delta_max / (8.0 * self.radius);
+        Rebound {
+            tangential: self.tangential - 2.0 * self.friction * self.normal * s,
+            spin: self.spin - 5.0 * self.friction * self.normal / self.radius * arm * s,
+            normal: self.normal,
+        }
+    }
+}
