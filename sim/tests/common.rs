@@ -51,3 +51,10 @@ pub fn disc(x: f64, y: f64, r: f64, vx: f64, vy: f64) -> GrainSpec {
 pub fn total_energy(w: &World) -> f64 {
     w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy()
 }
+
+/// Prints a verification test's measured error beside its tolerance, as
+/// `verification: TEST | QUANTITY | error E | tolerance T` (docs/VERIFICATION.md
+/// quotes these; `cargo test --release -- --nocapture` shows them).
+pub fn measured(test: &str, quantity: &str, error: f64, tolerance: f64) {
+    println!("verification: {test} | {quantity} | error {error:.2e} | tolerance {tolerance:.0e}");
+}

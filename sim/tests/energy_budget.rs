@@ -1,6 +1,9 @@
 //! The energy budget: with work tracking on, kinetic + gravitational +
 //! elastic energy + the dissipated terms stays at its initial value.
 
+mod common;
+use common::measured;
+
 use sim::World;
 use sim::column::{Column, Observer, Phase};
 use sim::scene::Scene;
@@ -53,6 +56,12 @@ fn budget_closes_for_the_study_law_with_friction_damping_and_drag() {
     let (worst, dissipated, parts) = closure(SCENE, &[]);
     eprintln!("wca: worst closure {worst:.3e} of {dissipated:.3e} dissipated ({parts:?})");
     assert!(parts.normal_damping > 0.0 && parts.friction > 0.0 && parts.drag > 0.0 && parts.wall_removal > 0.0);
+    measured(
+        "budget_closes_for_the_study_law_with_friction_damping_and_drag",
+        "closure (of the energy dissipated)",
+        worst / dissipated,
+        1e-2,
+    );
     assert!(worst < 1e-2 * dissipated, "closure {worst} against {dissipated}");
 }
 
@@ -67,6 +76,12 @@ fn closure_error_is_first_order_in_the_time_step() {
     eprintln!("linear: closure {coarse:.3e} of {d1:.3e} at 50 steps per period, {fine:.3e} of {d2:.3e} at 100");
     assert!(coarse < 2e-2 * d1 && fine < 1e-2 * d2);
     let ratio = fine / coarse;
+    measured(
+        "closure_error_is_first_order_in_the_time_step",
+        "closure at dt/2 over closure at dt (0.5 expected)",
+        (ratio - 0.5).abs(),
+        0.2,
+    );
     assert!((0.3..0.7).contains(&ratio), "ratio {ratio}");
 }
 

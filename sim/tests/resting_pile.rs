@@ -3,6 +3,9 @@
 //! kinetic energy decays to round-off and its energy budget does not drift.
 //! The small version of `bench/drift.sh` (10^7 steps, docs/PERFORMANCE.md).
 
+mod common;
+use common::measured;
+
 use sim::World;
 use sim::column::{Column, Observer, Phase};
 use sim::scene::Scene;
@@ -90,6 +93,14 @@ fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
         d.dissipated_before
     );
     assert!(d.steps > 90_000, "{} steps held", d.steps);
+    let test = "a_resting_pile_between_its_walls_neither_creeps_nor_drifts";
+    measured(test, "creep over 10^5 steps (of d̄)", d.creep / d_mean, 1e-8);
+    measured(
+        test,
+        "budget change (of the energy dissipated before)",
+        d.budget_change / d.dissipated_before,
+        1e-12,
+    );
     // Creep (seen: 1.3e-11 d̄; the 10^7-step run settles its last 3.9e-4 d̄
     // within 10 time units of rest and nothing after): a creeping pile (a
     // tangential spring that slips, a drift in the integrator) moves by

@@ -53,6 +53,9 @@ fn restitution_and_duration_disc_floor_within_one_percent() {
         settings(linear(), beta, 0.0, dt),
     );
     let (e_sim, tc_sim) = impact(w, |w| w.grains.vy[0], |w| w.grains.y[0] < r);
+    let test = "restitution_and_duration_disc_floor_within_one_percent";
+    measured(test, "restitution e", (e_sim / e - 1.0).abs(), 0.01);
+    measured(test, "contact duration", (tc_sim / tc - 1.0).abs(), 0.01);
     assert!((e_sim / e - 1.0).abs() < 0.01, "e = {e_sim}, expected {e}");
     assert!((tc_sim / tc - 1.0).abs() < 0.01, "duration {tc_sim}, expected {tc}");
 }
@@ -72,6 +75,9 @@ fn restitution_and_duration_disc_disc_within_one_percent_at_fifty_steps() {
         |w| w.grains.vx[1] - w.grains.vx[0],
         |w| (w.grains.x[1] - w.grains.x[0]).abs() < r1 + r2,
     );
+    let test = "restitution_and_duration_disc_disc_within_one_percent_at_fifty_steps";
+    measured(test, "restitution e", (e_sim / e - 1.0).abs(), 0.01);
+    measured(test, "contact duration", (tc_sim / tc - 1.0).abs(), 0.01);
     assert!((e_sim / e - 1.0).abs() < 0.01, "e = {e_sim}, expected {e}");
     assert!((tc_sim / tc - 1.0).abs() < 0.01, "duration {tc_sim}, expected {tc}");
 }
@@ -108,6 +114,8 @@ fn conservation(law: sim::law::Law) {
     let e1 = total_energy(&w);
     let p1 = w.momentum();
     assert!(contacts > 10, "the gas must collide ({contacts} contacts sampled)");
+    let test = format!("{}_collisions_conserve_energy_and_momentum", law.kind().name());
+    measured(&test, "energy drift over 10^5 steps", ((e1 - e0) / e0).abs(), 1e-6);
     assert!(((e1 - e0) / e0).abs() < 1e-6, "energy drift {}", (e1 - e0) / e0);
     let scale = w.grains.mass.iter().sum::<f64>();
     for k in 0..2 {
@@ -156,6 +164,12 @@ fn sliding_disc_ends_rolling_at_five_sevenths() {
         w.step().unwrap();
     }
     let v = mean_over(&mut w, 10_000, |w| w.grains.vx[0]);
+    measured(
+        "sliding_disc_ends_rolling_at_five_sevenths",
+        "final speed / (5/7)·v0",
+        (v / (2.0 * 5.0 / 7.0) - 1.0).abs(),
+        0.01,
+    );
     assert!((v / (2.0 * 5.0 / 7.0) - 1.0).abs() < 0.01, "final speed {v}");
     // Rolling without slip: v = −ω·(r − δ/2) to 1 %.
     let rolling = mean_over(&mut w, 10_000, |w| -w.grains.omega[0] * (r - 0.5 * rest));
@@ -197,6 +211,16 @@ fn disc_on_incline_rolls_below_the_limit_and_slips_above() {
         } else {
             g * (theta.sin() - mu * theta.cos())
         };
+        measured(
+            "disc_on_incline_rolls_below_the_limit_and_slips_above",
+            if rolls {
+                "acceleration (5/7)·g·sin θ, rolling"
+            } else {
+                "acceleration g·(sin θ − μ·cos θ), slipping"
+            },
+            (a / expected - 1.0).abs(),
+            0.01,
+        );
         assert!(
             (a / expected - 1.0).abs() < 0.01,
             "θ = {theta}: a = {a}, expected {expected}"
@@ -245,6 +269,12 @@ fn free_fall_with_drag_reaches_m_g_over_alpha() {
     }
     let t = w.time;
     let expected = -vt * (1.0 - (-alpha * t / m).exp());
+    measured(
+        "free_fall_with_drag_reaches_m_g_over_alpha",
+        "v(t) = v_T·(1 − exp(−α·t/m))",
+        (w.grains.vy[0] / expected - 1.0).abs(),
+        1e-6,
+    );
     assert!(
         (w.grains.vy[0] / expected - 1.0).abs() < 1e-6,
         "v = {}, expected {expected}",
@@ -291,6 +321,12 @@ fn static_overlap_under_load_matches_the_law() {
             let expected = law.overlap_under_load(load * m * 9.81, r).unwrap();
             let below = if k == 0 { 0.0 } else { w.grains.y[k - 1] + r };
             let overlap = r - (w.grains.y[k] - below);
+            measured(
+                "static_overlap_under_load_matches_the_law",
+                &format!("{} overlap under {load} weights", law.kind().name()),
+                (overlap / expected - 1.0).abs(),
+                1e-9,
+            );
             assert!(
                 (overlap / expected - 1.0).abs() < 1e-9,
                 "{:?} contact {k}: δ = {overlap}, expected {expected}",

@@ -113,6 +113,20 @@ fn normal_impacts(law: Law, r1: f64, r2: f64, v0: f64) {
             law.kind().name(),
             if pair { "disc–disc" } else { "disc–floor" }
         );
+        let unequal = if r1 == r2 { "equal" } else { "unequal" };
+        let which = if pair {
+            format!("{what}, {unequal} discs")
+        } else {
+            what.clone()
+        };
+        let test = format!("normal_impact_{}", law.kind().name());
+        measured(&test, &format!("{which}: duration"), (t_sim / tc - 1.0).abs(), 0.01);
+        measured(
+            &test,
+            &format!("{which}: largest overlap"),
+            (d_sim / dmax - 1.0).abs(),
+            0.01,
+        );
         assert!(
             (t_sim / tc - 1.0).abs() < 0.01,
             "{what}: duration {t_sim}, expected {tc}"
@@ -182,6 +196,7 @@ fn impact(damping: f64, tangential: f64, spin: f64) -> Impact {
 /// slides throughout, against the closed form within 0.5 % of v_n.
 fn oblique_impacts(damping: f64) {
     let mut sliding_checked = 0;
+    let (mut worst_vt, mut worst_spin, mut worst_angle, mut worst_limit) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     // Constant normal speed 1 (Chung & Ooi's test 7), then constant speed 1 (test 6).
     let incidences = (1..=35).map(|k| (2.5 * k as f64).to_radians());
     let constant_normal = incidences.clone().map(|a| (a.tan(), 1.0));
@@ -195,6 +210,9 @@ fn oblique_impacts(damping: f64) {
         let (reference, engine) = (i.model(20_000.0), i.simulated(100.0));
         let at = format!("β = {damping}, incidence {:.1}°", angle.to_degrees());
         compare(&at, &i, &engine, &reference, 0.01);
+        worst_vt = worst_vt.max((engine.tangential - reference.tangential).abs() / i.normal);
+        worst_spin = worst_spin.max((engine.spin - reference.spin).abs() * i.radius / i.normal);
+        worst_angle = worst_angle.max((engine.angle(i.radius) - reference.angle(i.radius)).abs());
         assert!(
             (engine.angle(i.radius) - reference.angle(i.radius)).abs() < 1.0,
             "{at}: rebound angle {} against {}",
@@ -205,9 +223,29 @@ fn oblique_impacts(damping: f64) {
         // cap μ·|F_n| still brakes, and the damping force shifts the mean
         // lever arm: there the model alone is the check.
         if damping == 0.0 && i.slides_throughout() {
-            compare(&format!("{at}, sliding limit"), &i, &engine, &i.sliding_limit(), 0.005);
+            let limit = i.sliding_limit();
+            compare(&format!("{at}, sliding limit"), &i, &engine, &limit, 0.005);
+            worst_limit = worst_limit
+                .max((engine.tangential - limit.tangential).abs() / i.normal)
+                .max((engine.spin - limit.spin).abs() * i.radius / i.normal);
             sliding_checked += 1;
         }
+    }
+    let test = if damping > 0.0 {
+        "oblique_impacts_damped_follow_the_linear_spring_coulomb_model"
+    } else {
+        "oblique_impacts_undamped_follow_the_linear_spring_coulomb_model"
+    };
+    measured(test, "v_t against the model (of v_n)", worst_vt, 0.01);
+    measured(test, "r·ω against the model (of v_n)", worst_spin, 0.01);
+    measured(test, "rebound angle against the model (deg)", worst_angle, 1.0);
+    if damping == 0.0 {
+        measured(
+            test,
+            "v_t and r·ω against the sliding limit (of v_n)",
+            worst_limit,
+            0.005,
+        );
     }
     assert!(
         damping > 0.0 || sliding_checked >= 10,

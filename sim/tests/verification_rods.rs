@@ -161,6 +161,12 @@ fn rods_stay_rigid_through_a_collapse() {
         }
     }
     eprintln!("largest relative deviation from rigidity: {worst:.3e}");
+    measured(
+        "rods_stay_rigid_through_a_collapse",
+        "disc spacing and collinearity",
+        worst,
+        1e-12,
+    );
     assert!(worst < 1e-12, "largest deviation {worst}");
     assert!(w.contact_count() > 100);
 }
@@ -252,6 +258,9 @@ fn colliding_rods_conserve_momentum_angular_momentum_and_energy() {
         "{p0:?} → {p1:?}"
     );
     assert!((l1 - l0).abs() < 1e-12 * m, "angular momentum {l0} → {l1}");
+    let test = "colliding_rods_conserve_momentum_angular_momentum_and_energy";
+    measured(test, "energy", ((e1 - e0) / e0).abs(), 1e-5);
+    measured(test, "angular momentum (of M)", (l1 - l0).abs() / m, 1e-12);
     assert!(((e1 - e0) / e0).abs() < 1e-5, "energy {e0} → {e1}");
 }
 
@@ -281,6 +290,12 @@ fn rod_on_incline_sticks_below_tan_mu_and_slides_above() {
             // Mean acceleration from the displacement: x − x0 = v0·Δt + a·Δt²/2.
             let a = 2.0 * (w.grains.x[0] - x0 - v0 * dt) / (dt * dt);
             let expected = g * (phi.sin() - mu * phi.cos());
+            measured(
+                "rod_on_incline_sticks_below_tan_mu_and_slides_above",
+                "sliding acceleration g·(sin φ − μ·cos φ)",
+                (a / expected - 1.0).abs(),
+                0.01,
+            );
             assert!(
                 (a / expected - 1.0).abs() < 0.01,
                 "φ = {phi}: a = {a}, expected {expected}"
