@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The oblique-impact benchmark (Chung & Ooi 2011, tests 6–7, with the
-# model's linear spring and Coulomb cap): one disc meets the floor at normal
-# speed 1 and incidence angles 1°…89°, in sim and in LAMMPS (bench/impact.lmp,
-# the same constants, 100 steps per contact), against the model integrated on
-# its own. Prints each code's largest deviation from the model and draws the
-# three curves (rebound tangential velocity, angular velocity, rebound angle)
-# into docs/verification/ (or $IMPACTS_OUT). Needs Debian's `lammps` (`lmp`);
+# The impact benchmark of Chung & Ooi (2011) in sim and in LAMMPS
+# (bench/impact.lmp, the same constants): a disc's normal impact on the floor
+# at speed 1 with the linear (`hooke`) and Hertz laws, 200 steps per contact,
+# against the closed forms (duration, largest overlap, restitution); and its
+# oblique impacts (tests 6–7, the model's linear spring and Coulomb cap) at
+# normal speed 1 and incidence 1°…89°, 100 steps per contact, against the
+# model integrated on its own. Prints the normal impacts' table and each
+# code's largest deviation from the model, and draws the three oblique
+# curves (rebound tangential velocity, angular velocity, rebound angle) into
+# docs/verification/ (or $IMPACTS_OUT). Needs Debian's `lammps` (`lmp`);
 # installs it when missing (as root). Work files go to out/impacts.
 #
 #   bash bench/impacts.sh            (about a minute)
@@ -23,20 +26,36 @@ r=0.3 rho=8.0 kn=5714.644 mu=0.3 beta=0.0
 read -r mass dt steps < <(awk -v r=$r -v rho=$rho -v k=$kn 'BEGIN {
     pi = atan2(0, -1); m = 4 / 3 * pi * r^3 * rho; tc = pi * sqrt(m / k); dt = tc / 100
     printf "%.15g %.15g %d\n", m, dt, int((tc + 3e-3) / dt) + 50 }')
+# Normal impacts: every step's height, for the duration and the depth.
+normal="$dir/lammps-normal.csv"
+echo "law,duration,largest_overlap,restitution" >"$normal"
+for law in hooke hertz; do
+    # sim's hertz stiffness k_h = κ_n/√σ (σ = 0.1); LAMMPS's Hertz force against a wall is kn·√r·δ^(3/2).
+    read -r k dt_n steps_n < <(awk -v law=$law -v r=$r -v m="$mass" -v kn=$kn 'BEGIN {
+        pi = atan2(0, -1)
+        if (law == "hooke") { k = kn; tc = pi * sqrt(m / kn) }
+        else { kh = kn / sqrt(0.1); k = kh / sqrt(r); tc = 2.9432 * (5 * m / (4 * kh))^0.4 }
+        printf "%.15g %.15g %d\n", k, tc / 200, int((tc + 3e-3) / (tc / 200)) + 50 }')
+    lmp -screen none -log "$dir/normal-$law.log" -in bench/impact.lmp -var model $law -var r $r -var rho $rho \
+        -var kn "$k" -var kt $kn -var beta 0.0 -var mu 0.0 -var vt 0.0 -var vn 1.0 -var w0 0.0 -var dt "$dt_n" \
+        -var steps "$steps_n" -var every 1 >/dev/null
+    awk -v r=$r -v dt="$dt_n" -v law=$law '
+        /^ *Step/ { on = 1; next }
+        /^Loop time/ { on = 0 }
+        on && NF == 5 { if ($5 < r) { n++; if (r - $5 > deepest) deepest = r - $5 } vy = $3 }
+        END { printf "%s,%.15g,%.15g,%.15g\n", (law == "hooke" ? "linear" : law), n * dt, deepest, vy }' \
+        "$dir/normal-$law.log" >>"$normal"
+done
+
 csv="$dir/lammps.csv"
 echo "angle,v_t,omega,v_n" >"$csv"
 for angle in $(seq 1 89); do
     vt=$(awk -v a="$angle" 'BEGIN { printf "%.15g", sin(a * atan2(0, -1) / 180) / cos(a * atan2(0, -1) / 180) }')
-    line=$(lmp -log none -screen none -in bench/impact.lmp -var r $r -var rho $rho -var kn $kn -var kt $kn \
-        -var beta $beta -var mu $mu -var vt "$vt" -var vn 1.0 -var w0 0.0 -var dt "$dt" -var steps "$steps" \
-        -echo none 2>&1 >/dev/null | grep REBOUND || true)
-    if [ -z "$line" ]; then
-        line=$(lmp -log none -in bench/impact.lmp -var r $r -var rho $rho -var kn $kn -var kt $kn \
-            -var beta $beta -var mu $mu -var vt "$vt" -var vn 1.0 -var w0 0.0 -var dt "$dt" -var steps "$steps" |
-            grep REBOUND) || { echo "impacts: LAMMPS failed at $angle°" >&2; exit 1; }
-    fi
+    line=$(lmp -log none -in bench/impact.lmp -var model hooke -var every 1000000 -var r $r -var rho $rho \
+        -var kn $kn -var kt $kn -var beta $beta -var mu $mu -var vt "$vt" -var vn 1.0 -var w0 0.0 -var dt "$dt" \
+        -var steps "$steps" | grep REBOUND) || { echo "impacts: LAMMPS failed at $angle°" >&2; exit 1; }
     read -r _ vx wz vy _ m <<<"$line"
     awk -v m="$m" -v want="$mass" 'BEGIN { if ((m - want)^2 > 1e-20) { print "impacts: LAMMPS mass " m ", not the sphere mass " want > "/dev/stderr"; exit 1 } }'
     echo "$angle,$vx,$wz,$vy" >>"$csv"
 done
-target/release/examples/impacts --lammps "$csv" -o "${IMPACTS_OUT:-docs/verification}"
+target/release/examples/impacts --lammps "$csv" --lammps-normal "$normal" -o "${IMPACTS_OUT:-docs/verification}"

@@ -18,7 +18,8 @@
 use std::path::PathBuf;
 
 use analyze::plot::{Series, line_chart};
-use sim::impact::{Impact, Rebound};
+use sim::impact::{Impact, NormalImpact, Rebound};
+use sim::law::{Hertz, Law, Linear};
 
 /// Incidence angles of the sweep (deg).
 const ANGLES: std::ops::RangeInclusive<u32> = 1..=89;
@@ -63,6 +64,84 @@ fn lammps(path: &PathBuf) -> anyhow::Result<Vec<(f64, Rebound)>> {
     Ok(rows)
 }
 
+/// LAMMPS's normal impacts: (law, duration, largest overlap, restitution).
+fn lammps_normal(path: &PathBuf) -> anyhow::Result<Vec<(String, NormalImpact)>> {
+    let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1).filter(|(_, l)| !l.trim().is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| -> anyhow::Result<f64> {
+            f.get(i).and_then(|v| v.trim().parse().ok()).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{} line {}: expected law,duration,largest_overlap,restitution",
+                    path.display(),
+                    k + 1
+                )
+            })
+        };
+        rows.push((
+            f[0].to_string(),
+            NormalImpact {
+                duration: num(1)?,
+                largest_overlap: num(2)?,
+                restitution: num(3)?,
+            },
+        ));
+    }
+    Ok(rows)
+}
+
+/// Normal impacts on the floor at speed 1, undamped, 200 steps per contact:
+/// duration, largest overlap and restitution of sim (and LAMMPS) against
+/// the closed forms: linear t_c = π·√(m/κ), δ_max = √(m/κ); Hertz
+/// δ_max = (5m/4k_h)^(2/5), t_c = 2.9432·δ_max (Johnson 1985); e = 1.
+fn normal_impacts(peer: Option<&[(String, NormalImpact)]>) {
+    let i = Impact {
+        friction: 0.0,
+        ..impact(0.0)
+    };
+    let m = i.mass();
+    let kh = i.stiffness / 0.1f64.sqrt();
+    let laws = [
+        (
+            "linear",
+            Law::Linear(Linear { stiffness: i.stiffness }),
+            (m / i.stiffness).sqrt(),
+            std::f64::consts::PI * (m / i.stiffness).sqrt(),
+        ),
+        (
+            "hertz",
+            Law::Hertz(Hertz { stiffness: kh }),
+            (5.0 * m / (4.0 * kh)).powf(0.4),
+            2.9432 * (5.0 * m / (4.0 * kh)).powf(0.4),
+        ),
+    ];
+    println!(
+        "normal impact on the floor, v_n0 = 1, undamped, 200 steps per contact (relative errors against the closed form):"
+    );
+    println!(
+        "  {:<7} {:<16} {:>12} {:>10} {:>10}",
+        "law", "quantity", "closed form", "sim", "LAMMPS"
+    );
+    for (name, law, delta_max, tc) in laws {
+        let sim = i.simulated_normal(law, tc / 200.0);
+        let lammps = peer.and_then(|rows| rows.iter().find(|(l, _)| l == name).map(|r| r.1));
+        let rows: [(&str, f64, fn(&NormalImpact) -> f64); 3] = [
+            ("duration", tc, |n| n.duration),
+            ("largest overlap", delta_max, |n| n.largest_overlap),
+            ("restitution", 1.0, |n| n.restitution),
+        ];
+        for (quantity, expected, of) in rows {
+            let err = |n: &NormalImpact| format!("{:+.2e}", of(n) / expected - 1.0);
+            println!(
+                "  {name:<7} {quantity:<16} {expected:>12.6} {:>10} {:>10}",
+                err(&sim),
+                lammps.as_ref().map_or("–".into(), err)
+            );
+        }
+    }
+}
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let value = |flag: &str| {
@@ -73,6 +152,8 @@ fn main() -> anyhow::Result<()> {
     };
     let out = value("-o").unwrap_or_else(|| PathBuf::from("docs/verification"));
     let peer = value("--lammps").map(|p| lammps(&p)).transpose()?;
+    let peer_normal = value("--lammps-normal").map(|p| lammps_normal(&p)).transpose()?;
+    normal_impacts(peer_normal.as_deref());
 
     // (name, [(angle, rebound)]) per code.
     let sweep = |f: &dyn Fn(&Impact) -> Rebound| -> Vec<(f64, Rebound)> {

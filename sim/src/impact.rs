@@ -29,6 +29,15 @@ pub struct Impact {
     pub normal: f64,
 }
 
+/// A normal impact's contact duration (T), largest overlap (L) and normal
+/// restitution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalImpact {
+    pub duration: f64,
+    pub largest_overlap: f64,
+    pub restitution: f64,
+}
+
 /// After the contact: v_t, ω and the normal speed v_n > 0 away from the floor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rebound {
@@ -56,31 +65,10 @@ impl Impact {
 
     /// The engine's rebound at `steps` per undamped contact duration.
     pub fn simulated(&self, steps: f64) -> Rebound {
-        let settings = WorldSettings {
-            gravity: [0.0, 0.0],
-            law: Law::Linear(Linear {
-                stiffness: self.stiffness,
-            }),
-            contact: ContactParams {
-                normal_damping: self.damping,
-                friction: self.friction,
-                tangential_stiffness: self.stiffness,
-                clamp_attractive: false,
-            },
-            density: self.density,
-            drag: 0.0,
-            rotational_drag: 0.0,
-            dt: self.duration() / steps,
-            skin: 0.1,
-            threads: 1,
-        };
-        let disc = GrainSpec {
-            vx: self.tangential,
-            vy: -self.normal,
-            omega: self.spin,
-            ..GrainSpec::disc(0.0, self.radius + 1e-3, self.radius)
-        };
-        let mut w = World::new(&[disc], vec![Wall::floor()], settings);
+        let law = Law::Linear(Linear {
+            stiffness: self.stiffness,
+        });
+        let mut w = self.world(law, self.duration() / steps);
         let mut touched = false;
         loop {
             w.step().expect("a single impact stays finite");
@@ -94,6 +82,55 @@ impl Impact {
                 };
             }
         }
+    }
+
+    /// The engine's normal impact under `law` at time step `dt`: the
+    /// contact's duration (whole steps with an overlap), largest overlap,
+    /// and the normal restitution.
+    pub fn simulated_normal(&self, law: Law, dt: f64) -> NormalImpact {
+        let mut w = self.world(law, dt);
+        let (mut steps, mut deepest) = (0u64, 0.0f64);
+        loop {
+            w.step().expect("a single impact stays finite");
+            let overlap = self.radius - w.grains.y[0];
+            if overlap > 0.0 {
+                steps += 1;
+                deepest = deepest.max(overlap);
+            } else if steps > 0 {
+                return NormalImpact {
+                    duration: steps as f64 * dt,
+                    largest_overlap: deepest,
+                    restitution: w.grains.vy[0] / self.normal,
+                };
+            }
+        }
+    }
+
+    /// The disc above the floor, about to meet it, under `law` at step `dt`.
+    fn world(&self, law: Law, dt: f64) -> World {
+        let settings = WorldSettings {
+            gravity: [0.0, 0.0],
+            law,
+            contact: ContactParams {
+                normal_damping: self.damping,
+                friction: self.friction,
+                tangential_stiffness: self.stiffness,
+                clamp_attractive: false,
+            },
+            density: self.density,
+            drag: 0.0,
+            rotational_drag: 0.0,
+            dt,
+            skin: 0.1,
+            threads: 1,
+        };
+        let disc = GrainSpec {
+            vx: self.tangential,
+            vy: -self.normal,
+            omega: self.spin,
+            ..GrainSpec::disc(0.0, self.radius + 1e-3, self.radius)
+        };
+        World::new(&[disc], vec![Wall::floor()], settings)
     }
 
     /// The model's rebound, integrated on its own by semi-implicit Euler at
