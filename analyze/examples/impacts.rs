@@ -126,7 +126,8 @@ fn normal_impacts(peer: Option<&[(String, NormalImpact)]>) {
     for (name, law, delta_max, tc) in laws {
         let sim = i.simulated_normal(law, tc / 200.0);
         let lammps = peer.and_then(|rows| rows.iter().find(|(l, _)| l == name).map(|r| r.1));
-        let rows: [(&str, f64, fn(&NormalImpact) -> f64); 3] = [
+        type Row = (&'static str, f64, fn(&NormalImpact) -> f64);
+        let rows: [Row; 3] = [
             ("duration", tc, |n| n.duration),
             ("largest overlap", delta_max, |n| n.largest_overlap),
             ("restitution", 1.0, |n| n.restitution),
