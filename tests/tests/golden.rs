@@ -103,3 +103,13 @@ fn golden_rods_linear() {
         (0x9035_8acb_7685_91bb, 3527),
     );
 }
+
+#[test]
+fn golden_rods_hertz() {
+    check(
+        "rods of 5, hertz",
+        "small-rods.toml",
+        &with(RODS, &["contact.law=hertz"]),
+        (0xc8d7_c8a3_8b98_d0cd, 4935),
+    );
+}
