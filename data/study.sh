@@ -8,7 +8,7 @@
 #     bash data/study.sh --seeds --all   # everything
 #     bash data/study.sh --check         # does this engine reproduce the committed reports?
 # --check reruns, from scratch into out/check/, seed 1 of the disc sweep and
-# the two widest rod columns of seed 1 (about 5 min on 2 cores), and
+# the two widest rod columns of seed 1 (about 3.5 min on 2 cores), and
 # compares every run's H0 and R∞/R0 with docs/study/*/runs.csv to every
 # digit (`analyze check`): exit 0 when all are identical, 1 with the list of
 # runs that differ and the engine (commit) of each side.

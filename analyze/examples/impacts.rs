@@ -196,20 +196,16 @@ fn main() -> anyhow::Result<()> {
             points: curve(&model),
         }];
         for (code, rows) in &codes {
-            let worst = rows
-                .iter()
-                .filter_map(|(a, b)| {
-                    let m = model.iter().find(|(am, _)| (am - a).abs() < 1e-9)?;
-                    Some((of(*a, b) - of(*a, &m.1)).abs())
-                })
-                .fold(0.0f64, f64::max);
-            let worst_surface = rows
-                .iter()
-                .filter_map(|(a, b)| {
-                    let m = surface_arm.iter().find(|(am, _)| (am - a).abs() < 1e-9)?;
-                    Some((of(*a, b) - of(*a, &m.1)).abs())
-                })
-                .fold(0.0f64, f64::max);
+            // Largest |code − reference| over the angles both hold.
+            let worst = |reference: &[(f64, Rebound)]| {
+                rows.iter()
+                    .filter_map(|(a, b)| {
+                        let m = reference.iter().find(|(am, _)| (am - a).abs() < 1e-9)?;
+                        Some((of(*a, b) - of(*a, &m.1)).abs())
+                    })
+                    .fold(0.0f64, f64::max)
+            };
+            let (worst, worst_surface) = (worst(&model), worst(&surface_arm));
             println!("  {name:<10} {code:<45} {worst:.4}   (from the model with lever arm r: {worst_surface:.4})");
             series.push(Series {
                 name: code.clone(),

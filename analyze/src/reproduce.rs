@@ -1,6 +1,6 @@
 //! Does a rerun reproduce a committed report? Each recording's H0 and
 //! R∞/R0 against the row of the same file name in a report's `runs.csv`,
-//! digit for digit (the CSV holds every digit: `{:e}` of the f64), with
+//! digit for digit (as the CSV writes them: every digit of the f64), with
 //! the engine that made each side.
 
 use std::collections::HashMap;
@@ -80,8 +80,8 @@ pub fn compare(runs_csv: &Path, recordings: &[PathBuf]) -> anyhow::Result<Vec<Co
         out.push(Comparison {
             committed: committed.get(&file).cloned(),
             now: Measured {
-                initial_height: format!("{:e}", s.initial_height),
-                runout_ratio: format!("{:e}", s.runout / s.half_width),
+                initial_height: Cell::Number(s.initial_height).csv(),
+                runout_ratio: Cell::Number(s.runout / s.half_width).csv(),
                 engine: s.origin.engine(),
             },
             file,

@@ -19,7 +19,8 @@ impl Cell {
             Cell::Text(t) => t.clone(),
         }
     }
-    fn csv(&self) -> String {
+    /// The cell as CSV writes it: numbers as `{:e}`, every digit of the f64.
+    pub(crate) fn csv(&self) -> String {
         match self {
             Cell::Number(v) => format!("{v:e}"),
             Cell::Integer(v) => v.to_string(),
