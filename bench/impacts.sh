@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The impact benchmark of Chung & Ooi (2011) in sim and in LAMMPS
-# (bench/impact.lmp, the same constants): a disc's normal impact on the floor
-# at speed 1 with the linear (`hooke`) and Hertz laws, 200 steps per contact,
-# against the closed forms (duration, largest overlap, restitution); and its
+# (bench/impact.lmp, bench/impact-pair.lmp, the same constants): normal
+# impacts at speed 1 of a disc on the floor and of equal and unequal discs,
+# with the linear (`hooke`) and Hertz laws, 200 steps per contact, against
+# the closed forms (duration, largest overlap, restitution); and a disc's
 # oblique impacts (tests 6–7, the model's linear spring and Coulomb cap) at
 # normal speed 1 and incidence 1°…89°, 100 steps per contact, against the
 # model integrated on its own. Prints the normal impacts' table and each
@@ -26,25 +27,41 @@ r=0.3 rho=8.0 kn=5714.644 mu=0.3 beta=0.0
 read -r mass dt steps < <(awk -v r=$r -v rho=$rho -v k=$kn 'BEGIN {
     pi = atan2(0, -1); m = 4 / 3 * pi * r^3 * rho; tc = pi * sqrt(m / k); dt = tc / 100
     printf "%.15g %.15g %d\n", m, dt, int((tc + 3e-3) / dt) + 50 }')
-# Normal impacts: every step's height, for the duration and the depth.
+# Normal impacts, every step in the log: a disc on the floor (bench/impact.lmp, `fix wall/gran`) and two
+# discs head on, equal (r, r) and unequal (r, 0.2) (bench/impact-pair.lmp, `pair granular`), at speed 1.
 normal="$dir/lammps-normal.csv"
-echo "law,duration,largest_overlap,restitution" >"$normal"
-for law in hooke hertz; do
-    # sim's hertz stiffness k_h = κ_n/√σ (σ = 0.1); LAMMPS's Hertz force against a wall is kn·√r·δ^(3/2).
-    read -r k dt_n steps_n < <(awk -v law=$law -v r=$r -v m="$mass" -v kn=$kn 'BEGIN {
-        pi = atan2(0, -1)
-        if (law == "hooke") { k = kn; tc = pi * sqrt(m / kn) }
-        else { kh = kn / sqrt(0.1); k = kh / sqrt(r); tc = 2.9432 * (5 * m / (4 * kh))^0.4 }
-        printf "%.15g %.15g %d\n", k, tc / 200, int((tc + 3e-3) / (tc / 200)) + 50 }')
-    lmp -screen none -log "$dir/normal-$law.log" -in bench/impact.lmp -var model $law -var r $r -var rho $rho \
-        -var kn "$k" -var kt $kn -var beta 0.0 -var mu 0.0 -var vt 0.0 -var vn 1.0 -var w0 0.0 -var dt "$dt_n" \
-        -var steps "$steps_n" -var every 1 >/dev/null
-    awk -v r=$r -v dt="$dt_n" -v law=$law '
-        /^ *Step/ { on = 1; next }
-        /^Loop time/ { on = 0 }
-        on && NF == 5 { if ($5 < r) { n++; if (r - $5 > deepest) deepest = r - $5 } vy = $3 }
-        END { printf "%s,%.15g,%.15g,%.15g\n", (law == "hooke" ? "linear" : law), n * dt, deepest, vy }' \
-        "$dir/normal-$law.log" >>"$normal"
+echo "case,law,duration,largest_overlap,restitution" >"$normal"
+for case in floor equal unequal; do
+    r2=$r; [ $case = unequal ] && r2=0.2
+    for law in hooke hertz; do
+        # m* and R* of the contact; sim's hertz stiffness k_h = κ_n/√σ (σ = 0.1), LAMMPS's Hertz force
+        # kn·√R*·δ^(3/2); the step t_c/200 of the closed form's duration.
+        read -r k dt_n steps_n < <(awk -v law=$law -v c=$case -v r1=$r -v r2=$r2 -v rho=$rho -v kn=$kn 'BEGIN {
+            pi = atan2(0, -1); m1 = 4 / 3 * pi * r1^3 * rho; m2 = 4 / 3 * pi * r2^3 * rho
+            if (c == "floor") { m = m1; R = r1 } else { m = m1 * m2 / (m1 + m2); R = r1 * r2 / (r1 + r2) }
+            if (law == "hooke") { k = kn; tc = pi * sqrt(m / kn) }
+            else { kh = kn / sqrt(0.1); k = kh / sqrt(R); tc = 2.9432 * (5 * m / (4 * kh))^0.4 }
+            printf "%.15g %.15g %d\n", k, tc / 200, int((tc + 3e-3) / (tc / 200)) + 50 }')
+        log="$dir/normal-$case-$law.log"
+        if [ $case = floor ]; then
+            lmp -screen none -log "$log" -in bench/impact.lmp -var model $law -var r $r -var rho $rho \
+                -var kn "$k" -var kt $kn -var beta 0.0 -var mu 0.0 -var vt 0.0 -var vn 1.0 -var w0 0.0 \
+                -var dt "$dt_n" -var steps "$steps_n" -var every 1 >/dev/null
+            # Columns: step v_x v_y ω y.
+            gap='r1 - $5' rel='$3'
+        else
+            lmp -screen none -log "$log" -in bench/impact-pair.lmp -var model $law -var r1 $r -var r2 $r2 \
+                -var rho $rho -var kn "$k" -var v0 1.0 -var dt "$dt_n" -var steps "$steps_n" >/dev/null
+            # Columns: step x1 x2 v1 v2.
+            gap='r1 + r2 - ($3 - $2)' rel='$5 - $4'
+        fi
+        awk -v r1=$r -v r2=$r2 -v dt="$dt_n" -v c=$case -v law=$law "
+            /^ *Step/ { on = 1; next }
+            /^Loop time/ { on = 0 }
+            on && NF == 5 { d = $gap; if (d > 0) { n++; if (d > deepest) deepest = d }; e = $rel }
+            END { printf \"%s,%s,%.15g,%.15g,%.15g\\n\", c, (law == \"hooke\" ? \"linear\" : law), n * dt, deepest, e }" \
+            "$log" >>"$normal"
+    done
 done
 
 csv="$dir/lammps.csv"

@@ -64,8 +64,8 @@ fn lammps(path: &PathBuf) -> anyhow::Result<Vec<(f64, Rebound)>> {
     Ok(rows)
 }
 
-/// LAMMPS's normal impacts: (law, duration, largest overlap, restitution).
-fn lammps_normal(path: &PathBuf) -> anyhow::Result<Vec<(String, NormalImpact)>> {
+/// LAMMPS's normal impacts: ((case, law), duration, largest overlap, restitution).
+fn lammps_normal(path: &PathBuf) -> anyhow::Result<Vec<((String, String), NormalImpact)>> {
     let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     let mut rows = Vec::new();
     for (k, line) in text.lines().enumerate().skip(1).filter(|(_, l)| !l.trim().is_empty()) {
@@ -73,72 +73,83 @@ fn lammps_normal(path: &PathBuf) -> anyhow::Result<Vec<(String, NormalImpact)>> 
         let num = |i: usize| -> anyhow::Result<f64> {
             f.get(i).and_then(|v| v.trim().parse().ok()).ok_or_else(|| {
                 anyhow::anyhow!(
-                    "{} line {}: expected law,duration,largest_overlap,restitution",
+                    "{} line {}: expected case,law,duration,largest_overlap,restitution",
                     path.display(),
                     k + 1
                 )
             })
         };
         rows.push((
-            f[0].to_string(),
+            (f[0].to_string(), f.get(1).unwrap_or(&"").to_string()),
             NormalImpact {
-                duration: num(1)?,
-                largest_overlap: num(2)?,
-                restitution: num(3)?,
+                duration: num(2)?,
+                largest_overlap: num(3)?,
+                restitution: num(4)?,
             },
         ));
     }
     Ok(rows)
 }
 
-/// Normal impacts on the floor at speed 1, undamped, 200 steps per contact:
-/// duration, largest overlap and restitution of sim (and LAMMPS) against
-/// the closed forms: linear t_c = π·√(m/κ), δ_max = √(m/κ); Hertz
-/// δ_max = (5m/4k_h)^(2/5), t_c = 2.9432·δ_max (Johnson 1985); e = 1.
-fn normal_impacts(peer: Option<&[(String, NormalImpact)]>) {
-    let i = Impact {
+/// Normal impacts at speed 1, undamped, 200 steps per contact, of a disc
+/// (r = 0.3) on the floor and of equal (0.3, 0.3) and unequal (0.3, 0.2)
+/// discs: duration, largest overlap and restitution of sim (and LAMMPS)
+/// against the closed forms with the reduced mass m*: linear
+/// t_c = π·√(m*/κ), δ_max = √(m*/κ); Hertz δ_max = (5m*/4k_h)^(2/5),
+/// t_c = 2.9432·δ_max (Johnson 1985); e = 1.
+fn normal_impacts(peer: Option<&[((String, String), NormalImpact)]>) {
+    let base = Impact {
         friction: 0.0,
         ..impact(0.0)
     };
-    let m = i.mass();
-    let kh = i.stiffness / 0.1f64.sqrt();
-    let laws = [
-        (
-            "linear",
-            Law::Linear(Linear { stiffness: i.stiffness }),
-            (m / i.stiffness).sqrt(),
-            std::f64::consts::PI * (m / i.stiffness).sqrt(),
-        ),
-        (
-            "hertz",
-            Law::Hertz(Hertz { stiffness: kh }),
-            (5.0 * m / (4.0 * kh)).powf(0.4),
-            2.9432 * (5.0 * m / (4.0 * kh)).powf(0.4),
-        ),
-    ];
+    let (r, rho, kappa) = (base.radius, base.density, base.stiffness);
+    let kh = kappa / 0.1f64.sqrt();
+    println!("normal impacts at speed 1, undamped, 200 steps per contact (relative errors against the closed form):");
     println!(
-        "normal impact on the floor, v_n0 = 1, undamped, 200 steps per contact (relative errors against the closed form):"
+        "  {:<8} {:<7} {:<16} {:>12} {:>10} {:>10}",
+        "case", "law", "quantity", "closed form", "sim", "LAMMPS"
     );
-    println!(
-        "  {:<7} {:<16} {:>12} {:>10} {:>10}",
-        "law", "quantity", "closed form", "sim", "LAMMPS"
-    );
-    for (name, law, delta_max, tc) in laws {
-        let sim = i.simulated_normal(law, tc / 200.0);
-        let lammps = peer.and_then(|rows| rows.iter().find(|(l, _)| l == name).map(|r| r.1));
-        type Row = (&'static str, f64, fn(&NormalImpact) -> f64);
-        let rows: [Row; 3] = [
-            ("duration", tc, |n| n.duration),
-            ("largest overlap", delta_max, |n| n.largest_overlap),
-            ("restitution", 1.0, |n| n.restitution),
+    for (case, r2) in [("floor", None), ("equal", Some(r)), ("unequal", Some(0.2))] {
+        let m1 = sim::grains::disc_mass(r, rho);
+        let m = r2.map_or(m1, |r2| {
+            let m2 = sim::grains::disc_mass(r2, rho);
+            m1 * m2 / (m1 + m2)
+        });
+        let laws = [
+            (
+                "linear",
+                Law::Linear(Linear { stiffness: kappa }),
+                (m / kappa).sqrt(),
+                std::f64::consts::PI * (m / kappa).sqrt(),
+            ),
+            (
+                "hertz",
+                Law::Hertz(Hertz { stiffness: kh }),
+                (5.0 * m / (4.0 * kh)).powf(0.4),
+                2.9432 * (5.0 * m / (4.0 * kh)).powf(0.4),
+            ),
         ];
-        for (quantity, expected, of) in rows {
-            let err = |n: &NormalImpact| format!("{:+.2e}", of(n) / expected - 1.0);
-            println!(
-                "  {name:<7} {quantity:<16} {expected:>12.6} {:>10} {:>10}",
-                err(&sim),
-                lammps.as_ref().map_or("–".into(), err)
-            );
+        for (name, law, delta_max, tc) in laws {
+            let dt = tc / 200.0;
+            let sim = match r2 {
+                None => base.simulated_normal(law, dt),
+                Some(r2) => sim::impact::pair_impact(law, (r, r2), rho, 1.0, dt),
+            };
+            let lammps = peer.and_then(|rows| rows.iter().find(|((c, l), _)| c == case && l == name).map(|r| r.1));
+            type Row = (&'static str, f64, fn(&NormalImpact) -> f64);
+            let rows: [Row; 3] = [
+                ("duration", tc, |n| n.duration),
+                ("largest overlap", delta_max, |n| n.largest_overlap),
+                ("restitution", 1.0, |n| n.restitution),
+            ];
+            for (quantity, expected, of) in rows {
+                let err = |n: &NormalImpact| format!("{:+.2e}", of(n) / expected - 1.0);
+                println!(
+                    "  {case:<8} {name:<7} {quantity:<16} {expected:>12.6} {:>10} {:>10}",
+                    err(&sim),
+                    lammps.as_ref().map_or("–".into(), err)
+                );
+            }
         }
     }
 }

@@ -38,6 +38,55 @@ pub struct NormalImpact {
     pub restitution: f64,
 }
 
+/// A head-on impact of two discs of radii `r1`, `r2` (density ρ, the mass
+/// of spheres) at relative speed `v0`, undamped and frictionless, under
+/// `law` at step `dt`, in the centre-of-mass frame: the duration (whole
+/// steps with an overlap), largest overlap and restitution of the relative
+/// velocity.
+pub fn pair_impact(law: Law, (r1, r2): (f64, f64), density: f64, v0: f64, dt: f64) -> NormalImpact {
+    let (m1, m2) = (disc_mass(r1, density), disc_mass(r2, density));
+    let disc = |x: f64, r: f64, vx: f64| GrainSpec {
+        vx,
+        ..GrainSpec::disc(x, 1.0, r)
+    };
+    let specs = [
+        disc(-r1 - 1e-3, r1, v0 * m2 / (m1 + m2)),
+        disc(r2, r2, -v0 * m1 / (m1 + m2)),
+    ];
+    let settings = WorldSettings {
+        gravity: [0.0, 0.0],
+        law,
+        contact: ContactParams {
+            normal_damping: 0.0,
+            friction: 0.0,
+            tangential_stiffness: 1.0,
+            clamp_attractive: false,
+        },
+        density,
+        drag: 0.0,
+        rotational_drag: 0.0,
+        dt,
+        skin: 0.1,
+        threads: 1,
+    };
+    let mut w = World::new(&specs, vec![], settings);
+    let (mut steps, mut deepest) = (0u64, 0.0f64);
+    loop {
+        w.step().expect("a single impact stays finite");
+        let overlap = r1 + r2 - (w.grains.x[1] - w.grains.x[0]);
+        if overlap > 0.0 {
+            steps += 1;
+            deepest = deepest.max(overlap);
+        } else if steps > 0 {
+            return NormalImpact {
+                duration: steps as f64 * dt,
+                largest_overlap: deepest,
+                restitution: (w.grains.vx[1] - w.grains.vx[0]) / v0,
+            };
+        }
+    }
+}
+
 /// After the contact: v_t, ω and the normal speed v_n > 0 away from the floor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rebound {
