@@ -29,6 +29,7 @@ fn impact(angle_deg: f64) -> Impact {
         radius: 0.3,
         density: 8.0,
         stiffness: 5714.644,
+        hertz: None,
         damping: 0.0,
         friction: 0.3,
         tangential: angle_deg.to_radians().tan(),

@@ -7,12 +7,13 @@
 
 use crate::contact::ContactParams;
 use crate::grains::{GrainSpec, disc_inertia, disc_mass};
-use crate::law::{Law, Linear};
+use crate::law::{Hertz, Law, Linear};
 use crate::walls::Wall;
 use crate::world::{World, WorldSettings};
 use std::f64::consts::PI;
 
-/// One disc meeting the floor with the `linear` law, no gravity, no drag.
+/// One disc meeting the floor, no gravity, no drag: the `linear` law, or
+/// `hertz` for the normal force, and the tangential spring of κ_t = κ_n.
 #[derive(Clone, Copy, Debug)]
 pub struct Impact {
     /// r (L) and ρ (M L⁻³; the disc has the mass and inertia of a sphere).
@@ -20,6 +21,9 @@ pub struct Impact {
     pub density: f64,
     /// κ_n = κ_t (force per length), β_n (force per speed), μ.
     pub stiffness: f64,
+    /// k_h of a Hertz normal force f = k_h·δ^(3/2) instead of κ_n·δ (the
+    /// tangential spring keeps κ_t = `stiffness`).
+    pub hertz: Option<f64>,
     pub damping: f64,
     pub friction: f64,
     /// Before the contact: tangential velocity v_t (along +x), spin ω
@@ -107,17 +111,28 @@ impl Impact {
         disc_mass(self.radius, self.density)
     }
 
-    /// The undamped contact duration π·√(m/κ).
+    /// The normal law.
+    pub fn law(&self) -> Law {
+        match self.hertz {
+            None => Law::Linear(Linear {
+                stiffness: self.stiffness,
+            }),
+            Some(stiffness) => Law::Hertz(Hertz { stiffness }),
+        }
+    }
+
+    /// The undamped contact duration: π·√(m/κ), or for Hertz 2.9432·δ_max/v_n
+    /// with δ_max = (5·m·v_n²/(4·k_h))^(2/5) (Johnson 1985).
     pub fn duration(&self) -> f64 {
-        PI * (self.mass() / self.stiffness).sqrt()
+        match self.hertz {
+            None => PI * (self.mass() / self.stiffness).sqrt(),
+            Some(k) => 2.9432 * (5.0 * self.mass() * self.normal * self.normal / (4.0 * k)).powf(0.4) / self.normal,
+        }
     }
 
     /// The engine's rebound at `steps` per undamped contact duration.
     pub fn simulated(&self, steps: f64) -> Rebound {
-        let law = Law::Linear(Linear {
-            stiffness: self.stiffness,
-        });
-        let mut w = self.world(law, self.duration() / steps);
+        let mut w = self.world(self.law(), self.duration() / steps);
         let mut touched = false;
         loop {
             w.step().expect("a single impact stays finite");
@@ -183,7 +198,7 @@ impl Impact {
     }
 
     /// The model's rebound, integrated on its own by semi-implicit Euler at
-    /// `steps` per undamped contact duration: F_n = κ·δ + β·δ̇; the contact
+    /// `steps` per undamped contact duration: F_n = f_el(δ) + β·δ̇; the contact
     /// point, in the middle of the overlap at a = r − δ/2 from the centre,
     /// slips at u = v_t + ω·a; the spring ξ grows by u·dt and its force
     /// −κ·ξ is capped at μ·|F_n|, ξ cut back to the cap when sliding.
@@ -200,13 +215,13 @@ impl Impact {
 
     /// The model with the lever arm a = r − `inset`·δ.
     fn integrate(&self, steps: f64, inset: f64) -> Rebound {
-        let (m, r, k) = (self.mass(), self.radius, self.stiffness);
+        let (m, r, k, law) = (self.mass(), self.radius, self.stiffness, self.law());
         let j = disc_inertia(m, r);
         let dt = self.duration() / steps;
         let (mut overlap, mut vn, mut vt, mut omega, mut xi) =
             (0.0f64, self.normal, self.tangential, self.spin, 0.0f64);
         loop {
-            let normal = k * overlap + self.damping * vn;
+            let normal = law.force(overlap.max(0.0)) + self.damping * vn;
             let arm = r - inset * overlap.max(0.0);
             xi += (vt + omega * arm) * dt;
             let mut tangential = -k * xi;
@@ -236,7 +251,8 @@ impl Impact {
         (self.tangential + self.spin * self.radius).abs() > 1.05 * 3.5 * 2.0 * self.friction * self.normal
     }
 
-    /// The closed form of an undamped impact that slides throughout:
+    /// The closed form of an undamped impact that slides throughout, for
+    /// the `linear` law:
     /// v_t − 2μ·v_n·s and ω − 5μ·v_n·s/r·⟨a⟩/r with s the sign of the slip,
     /// e = 1. The lever arm a = r − δ/2 has the mean ⟨a⟩/r = 1 − π·δ_max/(8r)
     /// over the contact (δ weighted by F_n ∝ δ = δ_max·sin(ω0·t)), with

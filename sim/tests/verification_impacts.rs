@@ -181,6 +181,7 @@ fn impact(damping: f64, tangential: f64, spin: f64) -> Impact {
         radius: 0.3,
         density: DENSITY,
         stiffness: KAPPA,
+        hertz: None,
         damping,
         friction: 0.3,
         tangential,
@@ -193,8 +194,9 @@ fn impact(damping: f64, tangential: f64, spin: f64) -> Impact {
 /// engine at 100 steps per contact against the model integrated on its own
 /// at 20 000 (`sim::impact`), within 1 % of v_n for v_t and r·ω and 1° for
 /// the rebound angle of the contact point; undamped, where the impact
-/// slides throughout, against the closed form within 0.5 % of v_n.
-fn oblique_impacts(damping: f64) {
+/// slides throughout, against the closed form within 0.5 % of v_n (`linear`
+/// only: the closed form's lever-arm factor is the linear law's).
+fn oblique_impacts(test: &str, damping: f64, hertz: Option<f64>) {
     let mut sliding_checked = 0;
     let (mut worst_vt, mut worst_spin, mut worst_angle, mut worst_limit) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     // Constant normal speed 1 (Chung & Ooi's test 7), then constant speed 1 (test 6).
@@ -205,6 +207,7 @@ fn oblique_impacts(damping: f64) {
         let angle = tangential.atan2(normal);
         let i = Impact {
             normal,
+            hertz,
             ..impact(damping, tangential, 0.0)
         };
         let (reference, engine) = (i.model(20_000.0), i.simulated(100.0));
@@ -222,7 +225,8 @@ fn oblique_impacts(damping: f64) {
         // With damping F_n turns attractive at the end of the contact, the
         // cap μ·|F_n| still brakes, and the damping force shifts the mean
         // lever arm: there the model alone is the check.
-        if damping == 0.0 && i.slides_throughout() {
+        let linear_undamped = damping == 0.0 && hertz.is_none();
+        if linear_undamped && i.slides_throughout() {
             let limit = i.sliding_limit();
             compare(&format!("{at}, sliding limit"), &i, &engine, &limit, 0.005);
             worst_limit = worst_limit
@@ -231,15 +235,11 @@ fn oblique_impacts(damping: f64) {
             sliding_checked += 1;
         }
     }
-    let test = if damping > 0.0 {
-        "oblique_impacts_damped_follow_the_linear_spring_coulomb_model"
-    } else {
-        "oblique_impacts_undamped_follow_the_linear_spring_coulomb_model"
-    };
     measured(test, "v_t against the model (of v_n)", worst_vt, 0.01);
     measured(test, "r·ω against the model (of v_n)", worst_spin, 0.01);
     measured(test, "rebound angle against the model (deg)", worst_angle, 1.0);
-    if damping == 0.0 {
+    let linear_undamped = damping == 0.0 && hertz.is_none();
+    if linear_undamped {
         measured(
             test,
             "v_t and r·ω against the sliding limit (of v_n)",
@@ -248,7 +248,7 @@ fn oblique_impacts(damping: f64) {
         );
     }
     assert!(
-        damping > 0.0 || sliding_checked >= 10,
+        !linear_undamped || sliding_checked >= 10,
         "the sweep reaches the sliding limit ({sliding_checked} angles)"
     );
 }
@@ -268,13 +268,32 @@ fn compare(at: &str, i: &Impact, engine: &Rebound, expected: &Rebound, tolerance
 
 #[test]
 fn oblique_impacts_undamped_follow_the_linear_spring_coulomb_model() {
-    oblique_impacts(0.0);
+    oblique_impacts(
+        "oblique_impacts_undamped_follow_the_linear_spring_coulomb_model",
+        0.0,
+        None,
+    );
 }
 
 #[test]
 fn oblique_impacts_damped_follow_the_linear_spring_coulomb_model() {
     // β = 10 gives a normal restitution of about 0.82 for r = 0.3.
-    oblique_impacts(10.0);
+    oblique_impacts(
+        "oblique_impacts_damped_follow_the_linear_spring_coulomb_model",
+        10.0,
+        None,
+    );
+}
+
+#[test]
+fn oblique_impacts_with_the_hertz_law_follow_the_model() {
+    // The Hertz normal force (k_h = κ_n/√σ, the engine's default) with the
+    // linear tangential spring, undamped.
+    oblique_impacts(
+        "oblique_impacts_with_the_hertz_law_follow_the_model",
+        0.0,
+        Some(KAPPA / 0.1f64.sqrt()),
+    );
 }
 
 #[test]
