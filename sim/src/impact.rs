@@ -57,35 +57,51 @@ pub fn pair_impact(law: Law, (r1, r2): (f64, f64), density: f64, v0: f64, dt: f6
         disc(-r1 - 1e-3, r1, v0 * m2 / (m1 + m2)),
         disc(r2, r2, -v0 * m1 / (m1 + m2)),
     ];
-    let settings = WorldSettings {
+    let contact = ContactParams {
+        normal_damping: 0.0,
+        friction: 0.0,
+        tangential_stiffness: 1.0,
+        clamp_attractive: false,
+    };
+    let w = World::new(&specs, vec![], settings(law, contact, density, dt));
+    follow(
+        w,
+        |w| r1 + r2 - (w.grains.x[1] - w.grains.x[0]),
+        |w| (w.grains.vx[1] - w.grains.vx[0]) / v0,
+    )
+}
+
+/// Single-contact settings: no gravity, no drag, one thread.
+fn settings(law: Law, contact: ContactParams, density: f64, dt: f64) -> WorldSettings {
+    WorldSettings {
         gravity: [0.0, 0.0],
         law,
-        contact: ContactParams {
-            normal_damping: 0.0,
-            friction: 0.0,
-            tangential_stiffness: 1.0,
-            clamp_attractive: false,
-        },
+        contact,
         density,
         drag: 0.0,
         rotational_drag: 0.0,
         dt,
         skin: 0.1,
         threads: 1,
-    };
-    let mut w = World::new(&specs, vec![], settings);
+    }
+}
+
+/// Steps `w` through one contact: the duration (whole steps with
+/// `overlap` > 0), the largest overlap, and `restitution` once it opens.
+fn follow(mut w: World, overlap: impl Fn(&World) -> f64, restitution: impl Fn(&World) -> f64) -> NormalImpact {
+    let dt = w.settings().dt;
     let (mut steps, mut deepest) = (0u64, 0.0f64);
     loop {
         w.step().expect("a single impact stays finite");
-        let overlap = r1 + r2 - (w.grains.x[1] - w.grains.x[0]);
-        if overlap > 0.0 {
+        let d = overlap(&w);
+        if d > 0.0 {
             steps += 1;
-            deepest = deepest.max(overlap);
+            deepest = deepest.max(d);
         } else if steps > 0 {
             return NormalImpact {
                 duration: steps as f64 * dt,
                 largest_overlap: deepest,
-                restitution: (w.grains.vx[1] - w.grains.vx[0]) / v0,
+                restitution: restitution(&w),
             };
         }
     }
@@ -152,42 +168,22 @@ impl Impact {
     /// contact's duration (whole steps with an overlap), largest overlap,
     /// and the normal restitution.
     pub fn simulated_normal(&self, law: Law, dt: f64) -> NormalImpact {
-        let mut w = self.world(law, dt);
-        let (mut steps, mut deepest) = (0u64, 0.0f64);
-        loop {
-            w.step().expect("a single impact stays finite");
-            let overlap = self.radius - w.grains.y[0];
-            if overlap > 0.0 {
-                steps += 1;
-                deepest = deepest.max(overlap);
-            } else if steps > 0 {
-                return NormalImpact {
-                    duration: steps as f64 * dt,
-                    largest_overlap: deepest,
-                    restitution: w.grains.vy[0] / self.normal,
-                };
-            }
-        }
+        follow(
+            self.world(law, dt),
+            |w| self.radius - w.grains.y[0],
+            |w| w.grains.vy[0] / self.normal,
+        )
     }
 
     /// The disc above the floor, about to meet it, under `law` at step `dt`.
     fn world(&self, law: Law, dt: f64) -> World {
-        let settings = WorldSettings {
-            gravity: [0.0, 0.0],
-            law,
-            contact: ContactParams {
-                normal_damping: self.damping,
-                friction: self.friction,
-                tangential_stiffness: self.stiffness,
-                clamp_attractive: false,
-            },
-            density: self.density,
-            drag: 0.0,
-            rotational_drag: 0.0,
-            dt,
-            skin: 0.1,
-            threads: 1,
+        let contact = ContactParams {
+            normal_damping: self.damping,
+            friction: self.friction,
+            tangential_stiffness: self.stiffness,
+            clamp_attractive: false,
         };
+        let settings = settings(law, contact, self.density, dt);
         let disc = GrainSpec {
             vx: self.tangential,
             vy: -self.normal,
