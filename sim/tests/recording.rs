@@ -250,7 +250,9 @@ fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
 }
 
 /// Starts a wca run of 150 discs at 50 steps per contact period that
-/// records often and flushes every 0.2 s, waits for its first flush (the
+/// records often, flushes every 0.2 s and does not end on its own within
+/// the test (a fixed collapse of 1000 time units: a fast host finished the
+/// run to rest before the kill), waits for its first flush (the
 /// sidecar appears; the writer runs in the idle class, so on a loaded machine
 /// this can take seconds) and then `at_least` more (the writer holds HDF5's
 /// file lock: the file cannot be opened while the run goes on).
@@ -270,8 +272,10 @@ fn start_long_run_recording(dir: &Path, at_least: Duration, record: &[&str]) -> 
                 "record.collapse.interval=0.05",
                 "column.grains=150",
                 "column.half_width=4.0",
-                // The former, 4× smaller step: the run must outlast the wait.
+                // The former, 4× smaller step, and no end at rest: the run must outlast the wait.
                 "integration.steps_per_period=50",
+                "collapse.duration=1000",
+                "collapse.max_time=2000",
             ],
         ]
         .concat(),
