@@ -362,15 +362,12 @@ where
     let mut builder = ChartBuilder::on(&root);
     caption(&mut builder);
     macro_rules! body {
-        ($chart:expr) => {{
+        ($chart:expr $(, $x_format:expr)?) => {{
             let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(y_label)
-                .label_style(("sans-serif", 15))
-                .draw()
-                .map_err(err)?;
+            let mut mesh = chart.configure_mesh();
+            mesh.x_desc(x_label).y_desc(y_label).label_style(("sans-serif", 15));
+            $(mesh.x_label_formatter($x_format);)?
+            mesh.draw().map_err(err)?;
             for (k, s) in series.iter().enumerate() {
                 let color = Palette99::pick(k).to_rgba();
                 chart
@@ -403,7 +400,9 @@ where
         body!(
             builder
                 .build_cartesian_2d((decade_below(lo / 1.2)..x1.max(lo) * 1.2).log_scale(), y0..y1)
-                .map_err(err)?
+                .map_err(err)?,
+            // 1, 2 and 5 of each decade, as the log–log figures label them.
+            &|v| decade_label(*v)
         );
     } else {
         body!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?);
