@@ -4,14 +4,15 @@
 //! per square root and division). Both outcomes of each choice (contact or
 //! not, sliding or sticking) are computed and one is selected.
 //!
-//! Every lane performs exactly the operations of the scalar contact model
-//! ([`crate::contact::resolve`]) in the same order, and Rust never fuses a
-//! multiply and an add, so the vector and scalar builds give the same bits.
-//! On x86-64 the widest vector unit the processor has is chosen at run time.
+//! Every lane calls the one contact model ([`ContactStep::resolve`]), and
+//! Rust never fuses a multiply and an add, so the vector and scalar builds,
+//! and the walls and the recorder that call the model one contact at a
+//! time, give the same bits. The vector unit is the widest the build
+//! targets (`target-cpu`).
 
-use crate::contact::ContactParams;
 use crate::forces::{ContactTotals, DiscState};
-use crate::law::ElasticLaw;
+use crate::model::contact::law::ElasticLaw;
+use crate::model::contact::{Approach, ContactStep};
 
 /// Pairs per batch.
 pub const BATCH: usize = 64;
@@ -232,33 +233,23 @@ impl Lanes {
     }
 }
 
-/// The contact model of MODEL.md §3 on every lane: n = (x_i − x_j)/|·|,
-/// δ = r_i + r_j − |x_i − x_j|, F_n = f_el(δ) + β_n·δ̇ (clamped at zero when
-/// asked), ξ ← ξ + v_t·dt, F_t = −κ_t·ξ capped at μ·|F_n|. Lanes that do not
-/// touch get zero force and a forgotten spring (with WORK, its energy in
-/// `friction_work`). The work is added to `out`'s [`WORK_LANES`] sums, not
-/// stored; the damping work without its factor dt and the friction work
-/// without its factor ½κ_t, which [`for_each_batch`] applies to the sum.
-/// Every lane is computed, the unused lanes of a partial batch on the
-/// no-contact pair [`Lanes::gather`] leaves there (zero force, zero work):
-/// a loop of fixed length is vectorized whole, with WORK too, where a loop
-/// over the filled lanes only fell back to scalar code with WORK (2.7× the
-/// force time).
-/// On a lane without contact, δ̇ and f_el are set to zero, which makes F_n,
-/// then F_t, every force and torque and the damping work zero (of either
-/// sign) without a select per output.
+/// The pair geometry of every lane and the contact model on it
+/// ([`ContactStep::resolve`]): n = (x_i − x_j)/|·|,
+/// δ = r_i + r_j − |x_i − x_j|, the contact point at a_i = r_i − δ/2 from
+/// i's centre, δ̇ = −(v_i − v_j)·n and v_t = (v_i − v_j)·t − (a_i·ω_i + a_j·ω_j).
+/// Lanes that do not touch get zero force and a forgotten spring (with
+/// WORK, its energy in `friction_work`). The work is added to `out`'s
+/// [`WORK_LANES`] sums, not stored; the damping work without its factor dt
+/// and the friction work without its factor ½κ_t, which [`for_each_batch`]
+/// applies to the sum. Every lane is computed, the unused lanes of a
+/// partial batch on the no-contact pair [`Lanes::gather`] leaves there
+/// (zero force, zero work): a loop of fixed length is vectorized whole.
 #[inline(always)]
 pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
-    let beta = params.normal_damping;
-    let mu = params.friction;
-    let kt = params.tangential_stiffness;
-    let clamp = params.clamp_attractive;
     for k in 0..BATCH {
         let (dx, dy) = (lanes.dx[k], lanes.dy[k]);
         let (ri, rj) = (lanes.ri[k], lanes.rj[k]);
@@ -268,47 +259,31 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         let dist = dist2.sqrt();
         let inv = 1.0 / dist;
         let (nx, ny) = (dx * inv, dy * inv);
-        // The laws see δ ≥ 0 only (lanes without contact are discarded).
         let overlap = if contact { reach - dist } else { 0.0 };
-        out.exceeded[k] = contact & (overlap >= law.overlap_limit(ri, rj));
+        out.exceeded[k] = contact & (overlap >= step.law.overlap_limit(ri, rj));
         let ai = ri - 0.5 * overlap;
         let aj = rj - 0.5 * overlap;
         let (dvx, dvy) = (lanes.dvx[k], lanes.dvy[k]);
-        let approach = if contact { -(dvx * nx + dvy * ny) } else { 0.0 };
-        // f_el(0) is not exactly zero for every law (wca).
-        let elastic = if contact { law.force(overlap) } else { 0.0 };
-        let damped = elastic + beta * approach;
-        let normal = if clamp & (damped < 0.0) { 0.0 } else { damped };
-        let mut tangential = 0.0;
+        let r = step.resolve::<FRICTION, WORK>(Approach {
+            touching: contact,
+            overlap,
+            approach_rate: -(dvx * nx + dvy * ny),
+            tangential_velocity: dvy * nx - dvx * ny - (ai * lanes.wi[k] + aj * lanes.wj[k]),
+            spring: lanes.xi[k],
+        });
         if FRICTION {
-            let old = lanes.xi[k];
-            let vt = dvy * nx - dvx * ny - (ai * lanes.wi[k] + aj * lanes.wj[k]);
-            let slip = vt * dt;
-            let trial = old + slip;
-            let cap = mu * normal.abs();
-            let sticking = -kt * trial;
-            let sliding = sticking.abs() > cap;
-            let sign = trial.signum();
-            tangential = if sliding { -cap * sign } else { sticking };
-            let spring = if sliding { sign * cap / kt } else { trial };
-            let spring = if contact { spring } else { 0.0 };
-            lanes.xi[k] = spring;
+            lanes.xi[k] = r.spring;
             if WORK {
-                // In units of ½κ_t: sliding, ξ_old² − ξ² + 2·ξ·v_t·dt
-                // (½κ_t·ξ_old² − ½κ_t·ξ² − F_t·v_t·dt with F_t = −κ_t·ξ);
-                // without contact ξ is zero and this is the forgotten
-                // spring's ξ_old²; sticking: zero.
-                let work = old * old - spring * (spring - 2.0 * slip);
-                out.friction_lane[k] = if contact & !sliding { 0.0 } else { work };
+                out.friction_lane[k] = r.friction_work;
             }
         }
         if WORK {
-            out.damping_lane[k] = (normal - elastic) * approach;
+            out.damping_lane[k] = r.damping_power;
         }
-        out.fx[k] = normal * nx - tangential * ny;
-        out.fy[k] = normal * ny + tangential * nx;
-        out.torque_i[k] = -ai * tangential;
-        out.torque_j[k] = -aj * tangential;
+        out.fx[k] = r.normal * nx - r.tangential * ny;
+        out.fy[k] = r.normal * ny + r.tangential * nx;
+        out.torque_i[k] = -ai * r.tangential;
+        out.torque_j[k] = -aj * r.tangential;
     }
     if WORK {
         // Eight sums a batch, in registers, then added to `out`'s.
@@ -337,15 +312,10 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 /// then over the lanes in order: a fixed order, so the same bits whatever
 /// the thread count.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn for_each_batch<L, const FRICTION: bool, const WORK: bool, F>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     state: &[DiscState],
-    pairs: &[[u32; 2]],
-    xi: &[f64],
-    xi_next: &mut [f64],
+    (pairs, xi, xi_next): (&[[u32; 2]], &[f64], &mut [f64]),
     scratch: &mut BatchScratch,
     mut each: F,
 ) -> ContactTotals
@@ -362,7 +332,7 @@ where
     assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
     for ((p, x), next) in pairs.chunks(BATCH).zip(xi.chunks(BATCH)).zip(xi_next.chunks_mut(BATCH)) {
         lanes.gather(state, p, x);
-        compute_fastest::<L, FRICTION, WORK>(law, params, dt, lanes, forces);
+        compute_fastest::<L, FRICTION, WORK>(step, lanes, forces);
         each(p, forces);
         if FRICTION {
             copy_lanes(next, &lanes.xi[..next.len()]);
@@ -381,8 +351,8 @@ where
             totals.work.normal_damping += d;
             totals.work.friction += f;
         }
-        totals.work.normal_damping *= dt;
-        totals.work.friction *= 0.5 * params.tangential_stiffness;
+        totals.work.normal_damping *= step.dt;
+        totals.work.friction = step.friction_energy(totals.work.friction);
     }
     totals
 }
@@ -409,9 +379,7 @@ fn copy_lanes(dst: &mut [f64], src: &[f64]) {
 /// build's vector path is fixed and recorded (`crate::origin::VECTOR_PATH`).
 #[inline(always)]
 pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
@@ -419,38 +387,34 @@ pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     {
         if cfg!(target_feature = "avx512f") {
             // SAFETY: the build targets processors with AVX-512F.
-            return unsafe { compute_avx512::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
+            return unsafe { compute_avx512::<L, FRICTION, WORK>(step, lanes, out) };
         }
         if cfg!(target_feature = "avx2") {
             // SAFETY: the build targets processors with AVX2.
-            return unsafe { compute_avx2::<L, FRICTION, WORK>(law, params, dt, lanes, out) };
+            return unsafe { compute_avx2::<L, FRICTION, WORK>(step, lanes, out) };
         }
     }
-    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+    compute::<L, FRICTION, WORK>(step, lanes, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn compute_avx512<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
-    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+    compute::<L, FRICTION, WORK>(step, lanes, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
-    compute::<L, FRICTION, WORK>(law, params, dt, lanes, out)
+    compute::<L, FRICTION, WORK>(step, lanes, out)
 }
 
 #[cfg(test)]

@@ -6,8 +6,8 @@
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
 use crate::batch::{BatchScratch, for_each_batch};
-use crate::contact::{ContactParams, Dissipation, resolve};
-use crate::law::ElasticLaw;
+use crate::model::contact::law::ElasticLaw;
+use crate::model::contact::{Approach, ContactStep, Dissipation, tangential};
 use crate::neighbour::NeighbourList;
 use crate::walls::{MAX_WALLS, Wall};
 
@@ -79,19 +79,15 @@ impl PendingSum {
 /// ([`boundary_pass`]). So every disc sums its pairs in list order, as one
 /// thread would: the same bits for any thread count and any shares.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     state: &[DiscState],
-    (pairs, xi, xi_next): (&[[u32; 2]], &[f64], &mut [f64]),
-    base: usize,
-    pending: &mut [PendingSum],
+    pairs: (&[[u32; 2]], &[f64], &mut [f64]),
+    (base, pending): (usize, &mut [PendingSum]),
     scratch: &mut BatchScratch,
 ) -> ContactTotals {
     let share_end = (base + pending.len()) as u32;
-    for_each_batch::<L, FRICTION, WORK, _>(law, params, dt, state, pairs, xi, xi_next, scratch, |p, forces| {
+    for_each_batch::<L, FRICTION, WORK, _>(step, state, pairs, scratch, |p, forces| {
         add_to_sums(forces, p, base, share_end, pending)
     })
 }
@@ -238,11 +234,8 @@ impl ForceScratch {
 /// keeps their new springs and their checks), their forces added to the
 /// share's sums `pending`.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     state: &[DiscState],
     list: &NeighbourList,
     share: std::ops::Range<usize>,
@@ -282,7 +275,7 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
     xi_next.resize(xi.len(), 0.0);
     let base = share.start;
     // Without WORK: the thread owning the first disc counts these pairs' work.
-    for_each_batch::<L, FRICTION, false, _>(law, params, dt, state, pairs, xi, xi_next, batch, |p, forces| {
+    for_each_batch::<L, FRICTION, false, _>(step, state, (pairs, xi, xi_next), batch, |p, forces| {
         for (k, pair) in p.iter().enumerate() {
             let q = &mut pending[pair[1] as usize - base];
             q.fx -= forces.fx[k];
@@ -328,15 +321,13 @@ pub fn near_walls_of<'a>(near: &'a [NearWall], discs: &std::ops::Range<usize>) -
 }
 
 /// Adds the force of wall `w` (if active) on one disc to (sx, sy, st),
-/// updating the disc's spring against it.
+/// updating the disc's spring against it: n is the wall's normal, δ the
+/// disc's overlap with it, the contact point at a = r − δ/2 from the
+/// centre, δ̇ = −v·n and v_t = v·t − a·ω.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
-    w: &Wall,
-    state: &DiscState,
+    step: &ContactStep<L>,
+    (w, state): (&Wall, &DiscState),
     spring: &mut f64,
     sum: (&mut f64, &mut f64, &mut f64),
     totals: &mut ContactTotals,
@@ -356,18 +347,28 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     if overlap <= 0.0 {
         if FRICTION {
             if WORK {
-                totals.work.friction += 0.5 * params.tangential_stiffness * *spring * *spring;
+                let forgotten = tangential::forgotten(*spring);
+                totals.work.friction += step.friction_energy(forgotten);
             }
             *spring = 0.0;
         }
         return;
     }
-    totals.exceeded |= overlap >= law.overlap_limit(r, r);
+    totals.exceeded |= overlap >= step.law.overlap_limit(r, r);
     let [nx, ny] = w.normal;
     let a = r - 0.5 * overlap;
-    let approach = -(vx * nx + vy * ny);
-    let vt = vy * nx - vx * ny - a * omega;
-    let (f, _) = resolve::<L, FRICTION, WORK>(law, params, overlap, approach, vt, spring, dt, &mut totals.work);
+    let f = step.resolve::<FRICTION, WORK>(Approach {
+        touching: true,
+        overlap,
+        approach_rate: -(vx * nx + vy * ny),
+        tangential_velocity: vy * nx - vx * ny - a * omega,
+        spring: *spring,
+    });
+    if WORK {
+        totals.work.normal_damping += f.damping_power * step.dt;
+        totals.work.friction += step.friction_energy(f.friction_work);
+    }
+    *spring = f.spring;
     *sum.0 += f.normal * nx - f.tangential * ny;
     *sum.1 += f.normal * ny + f.tangential * nx;
     *sum.2 += -a * f.tangential;
@@ -378,14 +379,10 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 /// them, in (disc, wall) order, so that each disc sums pairs then walls as
 /// one loop over it would. Slices are the chunk's own.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     (walls, near, state): (&[Wall], &[NearWall], &[DiscState]),
-    discs: std::ops::Range<usize>,
-    pending: &mut [PendingSum],
+    (discs, pending): (std::ops::Range<usize>, &mut [PendingSum]),
     wall_xi: &mut [[f64; MAX_WALLS]],
     (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
 ) -> ContactTotals {
@@ -400,16 +397,7 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         let (d, k) = (e.disc as usize, e.disc as usize - base);
         let w = e.wall as usize;
         let sum = (&mut fx[k], &mut fy[k], &mut tq[k]);
-        wall_force::<L, FRICTION, WORK>(
-            law,
-            params,
-            dt,
-            &walls[w],
-            &state[d],
-            &mut wall_xi[k][w],
-            sum,
-            &mut totals,
-        );
+        wall_force::<L, FRICTION, WORK>(step, (&walls[w], &state[d]), &mut wall_xi[k][w], sum, &mut totals);
     }
     totals
 }

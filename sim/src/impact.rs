@@ -5,9 +5,9 @@
 //! step. Used by the verification tests (`sim/tests/verification_impacts.rs`)
 //! and the benchmark figure (`bench/impacts.sh`).
 
-use crate::contact::ContactParams;
 use crate::grains::{GrainSpec, disc_inertia, disc_mass};
-use crate::law::{Hertz, Law, Linear};
+use crate::model::contact::ContactParams;
+use crate::model::contact::law::{Hertz, Law, Linear};
 use crate::walls::Wall;
 use crate::world::{World, WorldSettings};
 use std::f64::consts::PI;

@@ -5,13 +5,15 @@
 pub mod alloc;
 pub mod batch;
 pub mod checksum;
-pub mod contact;
+pub mod model;
+/// The contact model and the elastic laws, by their short paths.
+pub use model::contact;
+pub use model::contact::law;
 pub mod failure;
 pub mod forces;
 pub mod grains;
 pub mod impact;
 pub mod integrator;
-pub mod law;
 pub mod neighbour;
 pub mod numbering;
 pub mod origin;

@@ -7,8 +7,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::contact::ContactParams;
-use crate::law::{Hertz, Law, LawKind, Linear, Wca};
+use crate::model::contact::ContactParams;
+use crate::model::contact::law::{Law, LawConstants, LawKind};
 use crate::rest::{Criterion, CriterionKind};
 
 /// A scene: one column experiment.
@@ -146,14 +146,12 @@ impl ContactSettings {
     }
 
     pub fn law(&self) -> Law {
-        let kn = self.normal_stiffness();
-        match self.law {
-            LawKind::Wca => Law::Wca(Wca::new(self.epsilon, self.sigma)),
-            LawKind::Linear => Law::Linear(Linear { stiffness: kn }),
-            LawKind::Hertz => Law::Hertz(Hertz {
-                stiffness: self.hertz_stiffness.unwrap_or(kn / self.sigma.sqrt()),
-            }),
-        }
+        self.law.with_constants(&LawConstants {
+            epsilon: self.epsilon,
+            sigma: self.sigma,
+            normal_stiffness: self.normal_stiffness(),
+            hertz_stiffness: self.hertz_stiffness,
+        })
     }
 
     pub fn params(&self) -> ContactParams {

@@ -4,8 +4,8 @@
 
 use schemas::{Contacts, Frame, Observables, WallContacts};
 
-use crate::contact::{ContactParams, Dissipation, resolve};
-use crate::law::{ElasticLaw, Law};
+use crate::model::contact::law::Law;
+use crate::model::contact::{Approach, ContactParams, ContactStep, Springs};
 use crate::numbering::{by_id, interleaved_by_id, invert};
 use crate::walls::{MAX_WALLS, Wall};
 use crate::world::{DissipatedEnergy, World};
@@ -13,21 +13,6 @@ use crate::world::{DissipatedEnergy, World};
 /// Relative margin under which a spring counts as sitting at the Coulomb
 /// cap: frames evaluate F_n at v(n+1), the step capped it with F_n at v½.
 const SLIDING_MARGIN: f64 = 1e-6;
-
-impl ElasticLaw for Law {
-    fn force(&self, overlap: f64) -> f64 {
-        Law::force(self, overlap)
-    }
-    fn energy(&self, overlap: f64) -> f64 {
-        Law::energy(self, overlap)
-    }
-    fn stiffness(&self, overlap: f64) -> f64 {
-        Law::stiffness(self, overlap)
-    }
-    fn overlap_limit(&self, rk: f64, rl: f64) -> f64 {
-        Law::overlap_limit(self, rk, rl)
-    }
-}
 
 /// What a world's contact records are computed with besides its state: the
 /// law, the contact constants and the disc radii. The recorder's writer
@@ -55,10 +40,14 @@ impl ContactModel {
 
 /// One contact resolved at the current state without advancing its spring:
 /// (F_n, F_t, sliding).
-fn evaluate((law, contact): (&Law, &ContactParams), overlap: f64, approach: f64, spring: f64) -> (f64, f64, u8) {
-    let mut xi = spring;
-    let mut work = Dissipation::default();
-    let (f, _) = resolve::<Law, true, false>(law, contact, overlap, approach, 0.0, &mut xi, 0.0, &mut work);
+fn evaluate((law, contact): (&Law, &ContactParams), overlap: f64, approach_rate: f64, spring: f64) -> (f64, f64, u8) {
+    let f = ContactStep::new(*law, *contact, Springs::Hold).resolve::<true, false>(Approach {
+        touching: true,
+        overlap,
+        approach_rate,
+        tangential_velocity: 0.0,
+        spring,
+    });
     let cap = contact.friction * f.normal.abs();
     let sliding = contact.friction > 0.0 && contact.tangential_stiffness * spring.abs() >= cap * (1.0 - SLIDING_MARGIN);
     (f.normal, f.tangential, u8::from(sliding))

@@ -8,7 +8,9 @@
 use std::f64::consts::PI;
 use std::fmt;
 
-use crate::law::{Law, LawKind};
+#[cfg(doc)]
+use crate::model::contact::law::SceneLaw;
+use crate::model::contact::law::{Law, LawKind};
 
 /// The default number of steps per contact period T of the stiffest
 /// expected contact, per law, from the work–precision study
@@ -16,15 +18,9 @@ use crate::law::{Law, LawKind};
 /// ≥ 1 of the step at 50 per period whose runout shows no bias above 1 %
 /// and no scatter beyond the flow's chaos floor, whose energy budget closes
 /// to 1 %, and which is at most half the largest stable multiple. `wca`:
-/// m = 4, 12.5 steps (its stiffness is taken at the deepest overlap the
-/// static load implies, far stiffer than a typical contact); `linear`:
-/// m = 1, 50 steps (at m = 2 the budget closes only to 1.3 %); `hertz`: 50
-/// (not measured).
+/// each law states its own ([`SceneLaw::STEPS_PER_PERIOD`]).
 pub fn default_steps_per_period(law: LawKind) -> f64 {
-    match law {
-        LawKind::Wca => 12.5,
-        LawKind::Linear | LawKind::Hertz => 50.0,
-    }
+    law.steps_per_period()
 }
 
 /// What the scene implies for the stiffest contact.
@@ -149,7 +145,7 @@ pub fn choose(law: &Law, load: &LoadEstimate, steps_per_period: f64) -> Result<T
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::law::{Linear, Wca};
+    use crate::model::contact::law::{Linear, Wca};
 
     /// The study's disc column at R0 = 20 (unit discs, g = 1, 2000 grains)
     /// dropped from `drop` above the floor.

@@ -7,14 +7,14 @@
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
-use crate::contact::ContactParams;
 use crate::failure::{FailureKind, NumericalFailure};
 use crate::forces::{
     ContactTotals, DiscState, ForceScratch, NearWall, PendingSum, block_pass, boundary_pass, disc_forces, near_walls,
 };
 use crate::grains::{self, Discs, GrainSpec, Grains};
 use crate::integrator::{Coefficients, KickArrays, first_kick, second_kick};
-use crate::law::{ElasticLaw, Law};
+use crate::model::contact::law::{ElasticLaw, Law, WithLaw};
+use crate::model::contact::{ContactParams, ContactStep, Springs};
 use crate::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::numbering::{Numbering, invert, spatial_order};
 use crate::par::{Alone, Share, Shared, SharedTriple, Shares, chunk_count, for_each_share};
@@ -306,11 +306,8 @@ impl World {
     /// Advances one step of dt (and renumbers the grains after it when
     /// [`World::set_renumbering`] asks).
     pub fn step(&mut self) -> Result<(), NumericalFailure> {
-        match self.settings.law {
-            Law::Wca(l) => self.step_with_law(l),
-            Law::Linear(l) => self.step_with_law(l),
-            Law::Hertz(l) => self.step_with_law(l),
-        }?;
+        let law = self.settings.law;
+        law.with(Step(self))?;
         let n = &self.numbering;
         if n.every > 0 && self.steps >= n.steps_at_last + n.every {
             self.renumber();
@@ -392,40 +389,34 @@ impl World {
         self.numbering.steps_at_last = self.steps;
     }
 
+    /// The step with the work tracking, friction and drag the world has,
+    /// each chosen at compile time (a step without friction or drag pays
+    /// nothing for them).
     fn step_with_law<L: ElasticLaw>(&mut self, law: L) -> Result<(), NumericalFailure> {
-        if self.track_work {
-            self.step_with_work::<L, true>(law)
-        } else {
-            self.step_with_work::<L, false>(law)
+        let step = ContactStep::new(law, self.settings.contact, Springs::Advance { dt: self.settings.dt });
+        match (self.track_work, self.friction(), self.drag()) {
+            (true, true, true) => self.step_impl::<L, true, true, true>(step),
+            (true, true, false) => self.step_impl::<L, true, false, true>(step),
+            (true, false, true) => self.step_impl::<L, false, true, true>(step),
+            (true, false, false) => self.step_impl::<L, false, false, true>(step),
+            (false, true, true) => self.step_impl::<L, true, true, false>(step),
+            (false, true, false) => self.step_impl::<L, true, false, false>(step),
+            (false, false, true) => self.step_impl::<L, false, true, false>(step),
+            (false, false, false) => self.step_impl::<L, false, false, false>(step),
         }
     }
 
-    fn step_with_work<L: ElasticLaw, const WORK: bool>(&mut self, law: L) -> Result<(), NumericalFailure> {
-        match (self.friction(), self.drag()) {
-            (true, true) => self.step_impl::<L, true, true, WORK>(law),
-            (true, false) => self.step_impl::<L, true, false, WORK>(law),
-            (false, true) => self.step_impl::<L, false, true, WORK>(law),
-            (false, false) => self.step_impl::<L, false, false, WORK>(law),
-        }
-    }
-
+    /// The forces of the current state, springs held (not advanced).
     fn initial_forces(&mut self) {
-        let dt = self.settings.dt;
-        // dt = 0 in the force pass: springs are evaluated, not advanced.
-        self.settings.dt = 0.0;
         self.refresh_state();
-        match self.settings.law {
-            Law::Wca(l) => self.forces_impl::<_, true, true, false, false>(l),
-            Law::Linear(l) => self.forces_impl::<_, true, true, false, false>(l),
-            Law::Hertz(l) => self.forces_impl::<_, true, true, false, false>(l),
-        };
-        self.settings.dt = dt;
+        let law = self.settings.law;
+        law.with(InitialForces(self));
         self.last = self.measure_kinetic();
     }
 
     fn step_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const WORK: bool>(
         &mut self,
-        law: L,
+        step: ContactStep<L>,
     ) -> Result<(), NumericalFailure> {
         let t0 = Instant::now();
         let (mut moved, drag_work) = self.kick_drift::<DRAG, WORK>();
@@ -438,7 +429,7 @@ impl World {
             self.rebuild_list(FRICTION);
         }
         let t2 = Instant::now();
-        let totals = self.forces_impl::<L, FRICTION, DRAG, true, WORK>(law);
+        let totals = self.forces_impl::<L, FRICTION, DRAG, true, WORK>(step);
         if WORK {
             let d = &mut self.dissipated;
             d.normal_damping += totals.check.work.normal_damping;
@@ -629,16 +620,14 @@ impl World {
     /// the second kick. Returns kinetic energy and overlap checks.
     fn forces_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const KICK: bool, const WORK: bool>(
         &mut self,
-        law: L,
+        step: ContactStep<L>,
     ) -> GrainTotals {
         if self.list.builds == 0 {
             self.rebuild_list(FRICTION);
         }
         if !self.rod_path {
-            return self.pairs_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(law);
+            return self.pairs_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(step);
         }
-        let dt = self.settings.dt;
-        let params = self.settings.contact;
         let n_discs = self.state.len();
         let state = &self.state[..];
         let sums = (
@@ -652,7 +641,7 @@ impl World {
             n_discs,
             DISCS_PER_BLOCK,
             &mut self.pair_checks,
-            |discs, share| pair_block::<L, FRICTION, WORK>(&law, &params, dt, (state, list), &sums, discs, share),
+            |discs, share| pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, discs, share),
         );
         if FRICTION {
             self.list.advance_springs();
@@ -661,7 +650,7 @@ impl World {
             .pair_checks
             .iter()
             .fold(ContactTotals::default(), |a, b| a.merge(*b));
-        self.gather_discs::<L, FRICTION, WORK>(law);
+        self.gather_discs::<L, FRICTION, WORK>(step);
         let mut totals = self.reduce_and_kick::<DRAG, KICK, WORK>();
         totals.check = totals.check.merge(pair_check);
         totals
@@ -681,10 +670,8 @@ impl World {
         const WORK: bool,
     >(
         &mut self,
-        law: L,
+        step: ContactStep<L>,
     ) -> GrainTotals {
-        let dt = self.settings.dt;
-        let params = self.settings.contact;
         let [gx, gy] = self.settings.gravity;
         let state = &self.state[..];
         let walls = (&self.walls[..], &self.near_walls[..], state);
@@ -708,8 +695,7 @@ impl World {
             GRAIN_CHUNK,
             &mut self.block_totals,
             |r, share| {
-                let pair_check =
-                    pair_block::<L, FRICTION, WORK>(&law, &params, dt, (state, list), &sums, r.clone(), share);
+                let pair_check = pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, r.clone(), share);
                 // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here),
                 // and the block pass's sums are no longer borrowed.
                 let ((fx, fy, tq), (vx, vy, w), wall_xi, pending) = unsafe {
@@ -722,12 +708,9 @@ impl World {
                 };
                 let mut t = GrainTotals {
                     check: disc_forces::<L, FRICTION, WORK>(
-                        &law,
-                        &params,
-                        dt,
+                        &step,
                         walls,
-                        r.clone(),
-                        pending,
+                        (r.clone(), pending),
                         wall_xi,
                         (&mut *fx, &mut *fy, &mut *tq),
                     ),
@@ -784,9 +767,7 @@ impl World {
     }
 
     /// Rods: per-disc pair sums (pending from the force pass) and walls into the disc force arrays.
-    fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, law: L) {
-        let dt = self.settings.dt;
-        let params = self.settings.contact;
+    fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, step: ContactStep<L>) {
         let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
         let d = &mut self.discs;
         let n = d.radius.len();
@@ -802,7 +783,7 @@ impl World {
                     spending.range(r.clone()),
                 )
             };
-            disc_forces::<L, FRICTION, WORK>(&law, &params, dt, walls, r, pending, wall_xi, (fx, fy, tq))
+            disc_forces::<L, FRICTION, WORK>(&step, walls, (r, pending), wall_xi, (fx, fy, tq))
         });
     }
 
@@ -1080,9 +1061,7 @@ pub(crate) fn centre_distance(x: &[f64], y: &[f64], i: usize, j: usize) -> f64 {
 /// per-thread force scratch).
 #[inline(always)]
 fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
-    law: &L,
-    params: &ContactParams,
-    dt: f64,
+    step: &ContactStep<L>,
     (state, list): (&[DiscState], &NeighbourList),
     (sxi_next, spending, sscratch): &(Shared<f64>, Shared<PendingSum>, Shared<ForceScratch>),
     discs: Range<usize>,
@@ -1097,11 +1076,34 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     let pending = unsafe { spending.range(discs.start..share.end) };
     let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
     if k > 0 && discs.start == share.start {
-        boundary_pass::<L, FRICTION>(law, params, dt, state, list, share, scratch, pending);
+        boundary_pass::<L, FRICTION>(step, state, list, share, scratch, pending);
     }
     let xi_next = unsafe { sxi_next.range(pairs.clone()) };
     let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
-    block_pass::<L, FRICTION, WORK>(law, params, dt, state, pairs, discs.start, pending, &mut scratch.batch)
+    block_pass::<L, FRICTION, WORK>(step, state, pairs, (discs.start, pending), &mut scratch.batch)
+}
+
+/// [`World::step`] with the world's law as its own type.
+struct Step<'a>(&'a mut World);
+
+impl WithLaw for Step<'_> {
+    type Output = Result<(), NumericalFailure>;
+    fn run<L: ElasticLaw>(self, law: L) -> Self::Output {
+        self.0.step_with_law(law)
+    }
+}
+
+/// [`World::initial_forces`] with the world's law as its own type: the
+/// friction and drag passes on (with μ or α zero they add nothing), no
+/// kick, no work.
+struct InitialForces<'a>(&'a mut World);
+
+impl WithLaw for InitialForces<'_> {
+    type Output = ();
+    fn run<L: ElasticLaw>(self, law: L) {
+        let step = ContactStep::new(law, self.0.settings.contact, Springs::Hold);
+        self.0.forces_impl::<L, true, true, false, false>(step);
+    }
 }
 
 /// The packed states of a chunk of discs from the arrays of their grains

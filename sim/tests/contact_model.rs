@@ -1,0 +1,238 @@
+//! The contact model is written once: the pair pass (lanes of a batch),
+//! the walls (one contact at a time) and [`ContactStep::resolve_lanes`] at
+//! widths 1, 4 and 8 give the same bits for the same contacts, under every
+//! law, with friction and work on and off. Fails when any caller computes a
+//! force, a spring or a work term in its own way.
+
+use sim::batch::{BATCH, LaneForces, Lanes, compute};
+use sim::contact::law::{ElasticLaw, Hertz, Linear, Wca};
+use sim::contact::{Approach, ContactParams, ContactStep, Response, Springs};
+use sim::forces::{ContactTotals, DiscState, wall_force};
+use sim::rng::Rng;
+use sim::walls::Wall;
+
+/// Random pair contacts of the study's scale: radii 0.25–0.35, centres
+/// 0.9–1.03 reach apart in any direction (some 15 % not touching), relative
+/// velocities and spins of order one, springs around the Coulomb cap.
+fn random_lanes(rng: &mut Rng) -> Lanes {
+    let mut lanes = Lanes::default();
+    for k in 0..BATCH {
+        let (ri, rj) = (rng.range(0.25, 0.35), rng.range(0.25, 0.35));
+        let dist = (ri + rj) * rng.range(0.9, 1.03);
+        let angle = rng.range(0.0, std::f64::consts::TAU);
+        lanes.dx[k] = dist * angle.cos();
+        lanes.dy[k] = dist * angle.sin();
+        lanes.ri[k] = ri;
+        lanes.rj[k] = rj;
+        lanes.dvx[k] = rng.range(-1.0, 1.0);
+        lanes.dvy[k] = rng.range(-1.0, 1.0);
+        lanes.wi[k] = rng.range(-3.0, 3.0);
+        lanes.wj[k] = rng.range(-3.0, 3.0);
+        lanes.xi[k] = rng.range(-0.02, 0.02);
+    }
+    lanes
+}
+
+/// The relative motion of lane k as the pair pass defines it (MODEL.md §3).
+fn pair_approach(l: &Lanes, k: usize) -> (Approach, [f64; 2], [f64; 2]) {
+    let (dx, dy) = (l.dx[k], l.dy[k]);
+    let reach = l.ri[k] + l.rj[k];
+    let dist2 = dx * dx + dy * dy;
+    let touching = dist2 < reach * reach;
+    let dist = dist2.sqrt();
+    let inv = 1.0 / dist;
+    let n = [dx * inv, dy * inv];
+    let overlap = if touching { reach - dist } else { 0.0 };
+    let arms = [l.ri[k] - 0.5 * overlap, l.rj[k] - 0.5 * overlap];
+    let a = Approach {
+        touching,
+        overlap,
+        approach_rate: -(l.dvx[k] * n[0] + l.dvy[k] * n[1]),
+        tangential_velocity: l.dvy[k] * n[0] - l.dvx[k] * n[1] - (arms[0] * l.wi[k] + arms[1] * l.wj[k]),
+        spring: l.xi[k],
+    };
+    (a, n, arms)
+}
+
+fn bits(r: &Response) -> [u64; 6] {
+    [
+        r.normal,
+        r.tangential,
+        r.spring,
+        f64::from(u8::from(r.sliding)),
+        r.damping_power,
+        r.friction_work,
+    ]
+    .map(f64::to_bits)
+}
+
+/// Widths 1, 4 and 8 of `resolve_lanes` against `resolve`, one by one.
+fn widths_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &ContactStep<L>, a: &[Approach]) {
+    fn width<L: ElasticLaw, const W: usize, const F: bool, const K: bool>(
+        step: &ContactStep<L>,
+        a: &[Approach],
+    ) -> Vec<Response> {
+        a.chunks_exact(W)
+            .flat_map(|c| step.resolve_lanes::<W, F, K>(c.try_into().unwrap()))
+            .collect()
+    }
+    let one: Vec<Response> = a.iter().map(|&c| step.resolve::<FRICTION, WORK>(c)).collect();
+    for (w, lanes) in [
+        (1, width::<L, 1, FRICTION, WORK>(step, a)),
+        (4, width::<L, 4, FRICTION, WORK>(step, a)),
+        (8, width::<L, 8, FRICTION, WORK>(step, a)),
+    ] {
+        for (k, (x, y)) in one.iter().zip(&lanes).enumerate() {
+            assert_eq!(bits(x), bits(y), "contact {k} at width {w}");
+        }
+    }
+}
+
+/// The pair pass's forces, torques, springs and work sums are those of the
+/// model on each lane's relative motion.
+fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &ContactStep<L>, seed: u64) -> usize {
+    let mut rng = Rng::new(seed);
+    let mut sliding = 0;
+    for _ in 0..8 {
+        let mut lanes = random_lanes(&mut rng);
+        let before = lanes;
+        let mut out = LaneForces::default();
+        compute::<L, FRICTION, WORK>(step, &mut lanes, &mut out);
+        let contacts: Vec<(Approach, [f64; 2], [f64; 2])> = (0..BATCH).map(|k| pair_approach(&before, k)).collect();
+        let approaches: Vec<Approach> = contacts.iter().map(|c| c.0).collect();
+        widths_agree::<L, FRICTION, WORK>(step, &approaches);
+        let mut work = [[0.0; 8]; 2];
+        for (k, (a, n, arms)) in contacts.iter().enumerate() {
+            let r = step.resolve::<FRICTION, WORK>(*a);
+            sliding += usize::from(a.touching && r.sliding);
+            let expected = [
+                r.normal * n[0] - r.tangential * n[1],
+                r.normal * n[1] + r.tangential * n[0],
+                -arms[0] * r.tangential,
+                -arms[1] * r.tangential,
+            ];
+            let got = [out.fx[k], out.fy[k], out.torque_i[k], out.torque_j[k]];
+            assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "pair lane {k}");
+            if FRICTION {
+                assert_eq!(lanes.xi[k].to_bits(), r.spring.to_bits(), "spring of lane {k}");
+            }
+            work[0][k % 8] += r.damping_power;
+            work[1][k % 8] += r.friction_work;
+        }
+        if WORK {
+            assert_eq!(out.damping_work.map(f64::to_bits), work[0].map(f64::to_bits));
+            assert_eq!(out.friction_work.map(f64::to_bits), work[1].map(f64::to_bits));
+        }
+    }
+    sliding
+}
+
+/// A wall's force, torque, spring and work are those of the model on the
+/// disc's relative motion against it.
+fn walls_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &ContactStep<L>, seed: u64) {
+    let mut rng = Rng::new(seed);
+    for k in 0..512 {
+        let angle = rng.range(0.0, std::f64::consts::TAU);
+        let wall = Wall {
+            name: "tilted",
+            normal: [angle.cos(), angle.sin()],
+            offset: rng.range(-1.0, 1.0),
+            active: true,
+        };
+        let radius = rng.range(0.25, 0.35);
+        // The centre at 0.9–1.03 radii from the wall line.
+        let gap = radius * rng.range(0.9, 1.03);
+        let along = rng.range(-2.0, 2.0);
+        let (n, t) = (wall.normal, [-wall.normal[1], wall.normal[0]]);
+        let disc = DiscState {
+            x: n[0] * (wall.offset + gap) + t[0] * along,
+            y: n[1] * (wall.offset + gap) + t[1] * along,
+            vx: rng.range(-1.0, 1.0),
+            vy: rng.range(-1.0, 1.0),
+            omega: rng.range(-3.0, 3.0),
+            radius,
+        };
+        let old = rng.range(-0.02, 0.02);
+        let (mut spring, mut sum, mut totals) = (old, (0.0, 0.0, 0.0), ContactTotals::default());
+        wall_force::<L, FRICTION, WORK>(
+            step,
+            (&wall, &disc),
+            &mut spring,
+            (&mut sum.0, &mut sum.1, &mut sum.2),
+            &mut totals,
+        );
+        let overlap = wall.overlap(disc.x, disc.y, radius);
+        if overlap <= 0.0 {
+            assert_eq!(sum, (0.0, 0.0, 0.0), "open wall contact {k}");
+            if FRICTION {
+                assert_eq!(spring, 0.0);
+            }
+            continue;
+        }
+        let arm = radius - 0.5 * overlap;
+        let r = step.resolve::<FRICTION, WORK>(Approach {
+            touching: true,
+            overlap,
+            approach_rate: -(disc.vx * n[0] + disc.vy * n[1]),
+            tangential_velocity: disc.vy * n[0] - disc.vx * n[1] - arm * disc.omega,
+            spring: old,
+        });
+        let expected = [
+            0.0 + (r.normal * n[0] - r.tangential * n[1]),
+            0.0 + (r.normal * n[1] + r.tangential * n[0]),
+            0.0 + -arm * r.tangential,
+        ];
+        let got = [sum.0, sum.1, sum.2];
+        assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "wall contact {k}");
+        assert_eq!(spring.to_bits(), r.spring.to_bits(), "wall spring {k}");
+        if WORK {
+            let damping = 0.0 + r.damping_power * step.dt;
+            let friction = 0.0 + step.friction_energy(r.friction_work);
+            assert_eq!(
+                totals.work.normal_damping.to_bits(),
+                damping.to_bits(),
+                "wall damping work {k}"
+            );
+            assert_eq!(
+                totals.work.friction.to_bits(),
+                friction.to_bits(),
+                "wall friction work {k}"
+            );
+        }
+    }
+}
+
+fn every_mode<L: ElasticLaw>(step: &ContactStep<L>, seed: u64) {
+    let sliding = pair_pass_agrees::<L, true, true>(step, seed);
+    assert!(sliding > 10, "some pair contacts slide ({sliding})");
+    pair_pass_agrees::<L, true, false>(step, seed);
+    pair_pass_agrees::<L, false, true>(step, seed);
+    pair_pass_agrees::<L, false, false>(step, seed);
+    walls_agree::<L, true, true>(step, seed);
+    walls_agree::<L, true, false>(step, seed);
+    walls_agree::<L, false, false>(step, seed);
+}
+
+fn params() -> ContactParams {
+    ContactParams {
+        normal_damping: 0.5,
+        friction: 0.5,
+        tangential_stiffness: 5715.0,
+        clamp_attractive: false,
+    }
+}
+
+#[test]
+fn pair_wall_and_lane_widths_give_the_same_bits_for_every_law() {
+    let dt = Springs::Advance { dt: 2e-4 };
+    every_mode(&ContactStep::new(Wca::new(1.0, 0.1), params(), dt), 1);
+    every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, params(), dt), 2);
+    every_mode(&ContactStep::new(Hertz { stiffness: 18072.0 }, params(), dt), 3);
+    let mut clamped = params();
+    clamped.clamp_attractive = true;
+    every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, clamped, dt), 4);
+    every_mode(
+        &ContactStep::new(Linear { stiffness: 5715.0 }, params(), Springs::Hold),
+        5,
+    );
+}
