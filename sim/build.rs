@@ -1,6 +1,6 @@
 //! Bakes the engine's provenance into the build: the git commit, whether
 //! tracked files differed from it, the profile and the target features.
-//! Read by `sim::origin`.
+//! Read by `sim::run::origin`.
 
 use std::path::Path;
 use std::process::Command;

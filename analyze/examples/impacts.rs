@@ -2,7 +2,7 @@
 //! constant normal speed; the linear-spring–Coulomb model of MODEL.md §3):
 //! the rebound tangential velocity, angular velocity and rebound angle of
 //! the contact point against the angle of incidence, for the model
-//! integrated on its own (`sim::impact`, 20 000 steps per contact; also
+//! integrated on its own (`sim::run::impact`, 20 000 steps per contact; also
 //! with the lever arm r instead of r − δ/2, as LAMMPS's walls take it), the
 //! engine (100 steps per contact, and 25: the `linear` default of 50 per
 //! period), the closed form of the sliding limit and, when given, LAMMPS
@@ -18,8 +18,8 @@
 use std::path::PathBuf;
 
 use analyze::plot::{Series, line_chart};
-use sim::impact::{Impact, NormalImpact, Rebound};
-use sim::law::{Hertz, Law, Linear};
+use sim::model::contact::law::{Hertz, Law, Linear};
+use sim::run::impact::{Impact, NormalImpact, Rebound};
 
 /// Incidence angles of the sweep (deg).
 const ANGLES: std::ops::RangeInclusive<u32> = 1..=89;
@@ -111,9 +111,9 @@ fn normal_impacts(peer: Option<&[((String, String), NormalImpact)]>) {
         "case", "law", "quantity", "closed form", "sim", "LAMMPS"
     );
     for (case, r2) in [("floor", None), ("equal", Some(r)), ("unequal", Some(0.2))] {
-        let m1 = sim::grains::disc_mass(r, rho);
+        let m1 = sim::model::grains::disc_mass(r, rho);
         let m = r2.map_or(m1, |r2| {
-            let m2 = sim::grains::disc_mass(r2, rho);
+            let m2 = sim::model::grains::disc_mass(r2, rho);
             m1 * m2 / (m1 + m2)
         });
         let laws = [
@@ -134,7 +134,7 @@ fn normal_impacts(peer: Option<&[((String, String), NormalImpact)]>) {
             let dt = tc / 200.0;
             let sim = match r2 {
                 None => base.simulated_normal(law, dt),
-                Some(r2) => sim::impact::pair_impact(law, (r, r2), rho, 1.0, dt),
+                Some(r2) => sim::run::impact::pair_impact(law, (r, r2), rho, 1.0, dt),
             };
             let lammps = peer.and_then(|rows| rows.iter().find(|((c, l), _)| c == case && l == name).map(|r| r.1));
             type Row = (&'static str, f64, fn(&NormalImpact) -> f64);

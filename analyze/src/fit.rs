@@ -3,7 +3,7 @@
 //! prefactor with their standard errors, R², the spread of the residuals.
 
 use linregress::{FormulaRegressionBuilder, RegressionDataBuilder};
-use sim::law::LawKind;
+use sim::model::contact::law::LawKind;
 
 /// A fitted power law.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -22,8 +22,8 @@ pub const MEAN_DIAMETER: f64 = 0.6;
 
 /// The scene a run was recorded with (`/parameters/scene`), parsed by the
 /// engine's own scene reader, so that every default is the engine's.
-pub fn scene_of(rec: &schemas::Recording) -> anyhow::Result<sim::scene::Scene> {
+pub fn scene_of(rec: &schemas::Recording) -> anyhow::Result<sim::run::scene::Scene> {
     let origin = format!("{} (recorded scene)", rec.path().display());
-    sim::scene::Scene::parse(&rec.provenance.scene_toml, &origin, &[])
+    sim::run::scene::Scene::parse(&rec.provenance.scene_toml, &origin, &[])
         .map_err(|e| anyhow::anyhow!("the recorded scene cannot be read: {e}"))
 }

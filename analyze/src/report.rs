@@ -5,7 +5,7 @@
 //! 2D laws beside them, and the figures; written as Markdown with PNG and
 //! SVG figures and CSV tables.
 
-use sim::law::LawKind;
+use sim::model::contact::law::LawKind;
 use std::path::{Path, PathBuf};
 
 use schemas::{Recording, Status};
@@ -33,7 +33,7 @@ pub struct RunRow {
     /// Final profile h(x) (x, h in L).
     pub profile: (Vec<f64>, Vec<f64>),
     /// The recorded scene and time step.
-    pub scene: sim::scene::Scene,
+    pub scene: sim::run::scene::Scene,
     pub dt: f64,
 }
 
@@ -314,8 +314,8 @@ fn provenance_paragraph(rows: &[RunRow]) -> String {
         _ => String::new(),
     };
     let analyzer = schemas::Origin {
-        commit: sim::origin::COMMIT.into(),
-        tree: sim::origin::TREE.into(),
+        commit: sim::run::origin::COMMIT.into(),
+        tree: sim::run::origin::TREE.into(),
         ..Default::default()
     };
     format!(

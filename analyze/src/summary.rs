@@ -38,7 +38,7 @@ pub struct Summary {
     pub grains: usize,
     pub discs_per_grain: u32,
     /// Contact law and μ of the recorded scene.
-    pub law: sim::law::LawKind,
+    pub law: sim::model::contact::law::LawKind,
     pub friction: f64,
     pub half_width: f64,
     pub initial_height: f64,

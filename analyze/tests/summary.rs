@@ -112,10 +112,10 @@ fn a_recorded_collapse_summarises_within_physical_bounds() {
     let path = d.join("run.h5");
     let text = "seed = 4\n[column]\ngrains = 60\nhalf_width = 2.5\n[contact]\nlaw = \"linear\"\n\
                 [preparation]\nduration = 2.0\n";
-    let scene = sim::scene::Scene::parse(text, "e2e", &["run.threads=1".into()]).unwrap();
-    let mut column = sim::column::Column::new(scene).unwrap();
+    let scene = sim::run::scene::Scene::parse(text, "e2e", &["run.threads=1".into()]).unwrap();
+    let mut column = sim::run::column::Column::new(scene).unwrap();
     column.world.set_work_tracking(true);
-    let mut r = sim::recorder::Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
+    let mut r = sim::run::recorder::Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
     let outcome = column.run(&mut r).unwrap();
     let summary = RunSummary {
         initial_height: Some(outcome.initial_height),

@@ -9,12 +9,12 @@
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use sim::column::{Column, Silent};
-use sim::scene::Scene;
+use sim::run::column::{Column, Silent};
+use sim::run::scene::Scene;
 
-/// A page left free after each large allocation (see `sim::alloc`).
+/// A page left free after each large allocation (see `sim::par::alloc`).
 #[global_allocator]
-static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+static ALLOC: sim::par::alloc::Gapped = sim::par::alloc::Gapped;
 
 const STEPS: u64 = 400;
 
@@ -51,18 +51,15 @@ fn bench_column(c: &mut Criterion, name: &str, extra: &[&str]) {
     let mut group = c.benchmark_group(name);
     group.sample_size(10);
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let world = pool.install(|| prepared(threads, extra));
+        let world = prepared(threads, extra);
         group.throughput(Throughput::Elements(STEPS * world.discs.len() as u64));
         group.bench_function(format!("{threads}-thread"), |b| {
             b.iter_batched(
                 || world.clone(),
                 |mut w| {
-                    pool.install(|| {
-                        for _ in 0..STEPS {
-                            w.step().unwrap();
-                        }
-                    });
+                    for _ in 0..STEPS {
+                        w.step().unwrap();
+                    }
                     w
                 },
                 criterion::BatchSize::LargeInput,

@@ -15,13 +15,13 @@ use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use schemas::{RunSummary, Status};
-use sim::column::{Column, Observer, Phase, Silent};
-use sim::recorder::Recorder;
-use sim::scene::Scene;
+use sim::run::column::{Column, Observer, Phase, Silent};
+use sim::run::recorder::Recorder;
+use sim::run::scene::Scene;
 
-/// A page left free after each large allocation (see `sim::alloc`).
+/// A page left free after each large allocation (see `sim::par::alloc`).
 #[global_allocator]
-static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+static ALLOC: sim::par::alloc::Gapped = sim::par::alloc::Gapped;
 
 const DURATION: f64 = 10.0;
 
@@ -65,21 +65,20 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("recording-2000-discs-linear-10-time-units");
     group.sample_size(10);
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let mut column = pool.install(|| prepared(threads));
+        let mut column = prepared(threads);
         let start = column.world.clone();
         group.bench_function(format!("{threads}-thread/off"), |b| {
             b.iter(|| {
                 column.world = start.clone();
                 column.world.set_work_tracking(false);
-                pool.install(|| collapse(&mut column, None));
+                collapse(&mut column, None);
             })
         });
         group.bench_function(format!("{threads}-thread/work-tracking-only"), |b| {
             b.iter(|| {
                 column.world = start.clone();
                 column.world.set_work_tracking(true);
-                pool.install(|| collapse(&mut column, None));
+                collapse(&mut column, None);
             })
         });
         group.bench_function(format!("{threads}-thread/frames-only"), |b| {
@@ -89,15 +88,13 @@ fn bench(c: &mut Criterion) {
                 let w = &mut column.world;
                 let mut next = 0.0;
                 let mut frame = schemas::Frame::default();
-                pool.install(|| {
-                    while w.time < DURATION {
-                        w.step().unwrap();
-                        if w.time >= next {
-                            sim::snapshot::fill_frame(w, 1, w.time, true, &mut frame);
-                            next += 0.1;
-                        }
+                while w.time < DURATION {
+                    w.step().unwrap();
+                    if w.time >= next {
+                        sim::engine::snapshot::fill_frame(w, 1, w.time, true, &mut frame);
+                        next += 0.1;
                     }
-                });
+                }
                 frame.disc_position.len()
             })
         });
@@ -118,7 +115,7 @@ fn bench(c: &mut Criterion) {
                 column.world.set_work_tracking(true);
                 let path = dir.join("bench.h5");
                 let mut r = Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
-                pool.install(|| collapse(&mut column, Some(&mut r)));
+                collapse(&mut column, Some(&mut r));
                 r.finish(Status::Completed, &column.world, RunSummary::default())
                     .unwrap();
             })

@@ -16,13 +16,13 @@ use std::path::Path;
 use std::time::Instant;
 
 use schemas::{Status, WriteOptions, Writer};
-use sim::column::Column;
-use sim::scene::Scene;
-use sim::snapshot::{fill_frame, frame_of};
+use sim::engine::snapshot::{fill_frame, frame_of};
+use sim::run::column::Column;
+use sim::run::scene::Scene;
 
-/// A page left free after each large allocation (see `sim::alloc`).
+/// A page left free after each large allocation (see `sim::par::alloc`).
 #[global_allocator]
-static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+static ALLOC: sim::par::alloc::Gapped = sim::par::alloc::Gapped;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -60,8 +60,8 @@ fn main() -> anyhow::Result<()> {
         w.discs.len()
     );
 
-    let statics = sim::recorder::static_data(w);
-    let provenance = sim::recorder::provenance(&column, None);
+    let statics = sim::run::recorder::static_data(w);
+    let provenance = sim::run::recorder::provenance(&column, None);
     let dir = std::env::temp_dir().join(format!("frame-cost-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     for (compression, compress_floats) in [(1u8, false), (0, false), (1, true)] {

@@ -39,7 +39,7 @@ fn line_round_trip(trips: u64) -> f64 {
 }
 
 fn main() {
-    let team = sim::team::Team::get(2);
+    let team = sim::par::team::Team::get(2);
     let mut busy = [Duration::ZERO; 2];
     let passes = 100_000;
     for work in [0usize, 1000, 10_000] {

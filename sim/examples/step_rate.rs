@@ -33,13 +33,13 @@ use std::time::Instant;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use sim::column::{Column, Observer, Phase};
-use sim::recorder::Recorder;
-use sim::scene::Scene;
+use sim::run::column::{Column, Observer, Phase};
+use sim::run::recorder::Recorder;
+use sim::run::scene::Scene;
 
-/// A page left free after each large allocation (see `sim::alloc`).
+/// A page left free after each large allocation (see `sim::par::alloc`).
 #[global_allocator]
-static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+static ALLOC: sim::par::alloc::Gapped = sim::par::alloc::Gapped;
 
 fn main() -> anyhow::Result<()> {
     let (sets, args): (Vec<String>, Vec<String>) = std::env::args().skip(1).partition(|a| a.contains('='));
@@ -54,7 +54,6 @@ fn main() -> anyhow::Result<()> {
     overrides.extend(sets);
     let scene = Scene::load(Path::new(&args[0]), &overrides)?;
     let recording = schemas::Recording::open(Path::new(&args[1]))?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let mut column = Column::from_recording(scene, &recording, None)?;
     if std::env::var("STEP_RATE_WALLS").as_deref() != Ok("keep") {
         column.world.remove_wall("left wall");
@@ -69,7 +68,7 @@ fn main() -> anyhow::Result<()> {
         }
         Err(_) => {
             column.world.renumber();
-            column.world.set_renumbering(sim::column::RENUMBER_EVERY_STEPS);
+            column.world.set_renumbering(sim::run::column::RENUMBER_EVERY_STEPS);
         }
     }
     if std::env::var("STEP_RATE_WORK").as_deref() == Ok("on") {
@@ -94,7 +93,7 @@ fn main() -> anyhow::Result<()> {
     let mut runs = Vec::new();
     let mut kept = 0;
     let mut frame = schemas::Frame::default();
-    let mut inputs = sim::snapshot::ContactInputs::default();
+    let mut inputs = sim::engine::snapshot::ContactInputs::default();
     for _ in 0..repeats {
         column.world = start.clone();
         let t = Instant::now();
@@ -109,7 +108,7 @@ fn main() -> anyhow::Result<()> {
         // handing over frames), and closing the file.
         let mut recording = t.elapsed();
         let w = &mut column.world;
-        pool.install(|| -> anyhow::Result<()> {
+        let mut timed = || -> anyhow::Result<()> {
             for k in 1..=steps {
                 if alternate {
                     let on = (k - 1) / ALTERNATE % 2 == 1;
@@ -127,12 +126,13 @@ fn main() -> anyhow::Result<()> {
                 }
                 if frame_every > 0 && k % frame_every == 0 {
                     // The simulation thread's half, as the recorder builds it.
-                    sim::snapshot::fill_frame_deferred(w, 1, w.time, &mut frame, &mut inputs);
+                    sim::engine::snapshot::fill_frame_deferred(w, 1, w.time, &mut frame, &mut inputs);
                     kept += inputs.bytes();
                 }
             }
             Ok(())
-        })?;
+        };
+        timed()?;
         let closing = Instant::now();
         if let Some(r) = recorder {
             r.finish(
@@ -150,7 +150,7 @@ fn main() -> anyhow::Result<()> {
     let n = w.discs.len() as f64;
     let rate = steps as f64 * n / seconds;
     let per = |d: std::time::Duration| d.as_secs_f64() / (steps as f64 * n) * 1e9;
-    let checksum = sim::checksum::state(w);
+    let checksum = sim::engine::checksum::state(w);
     println!(
         "{} discs, {steps} steps, {threads} thread(s): median {:.3} s = {:.2} M particle-steps/s \
          (fastest {:.2} M; runs {:.3}..{:.3} s)",

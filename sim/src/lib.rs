@@ -1,40 +1,20 @@
 //! `sim`: a two-dimensional discrete-element engine for the collapse of
 //! granular columns of discs and rods (see `MODEL.md` of the project for
-//! the physics each module implements).
+//! the physics, and `docs/ARCHITECTURE.md` for where things live).
+//!
+//! Layers, imports running one way (`run → engine → {model, par}`):
+//! - [`model`]: the physics — contact model and its sub-models, grains,
+//!   walls, integrator, time step, failures;
+//! - [`par`]: the thread team and the shares of a pass;
+//! - [`engine`]: the world, its step and passes, neighbour lists,
+//!   numbering, rest, snapshots;
+//! - [`run`]: scenes, the column run, placement, recording, sweeps.
 
-pub mod alloc;
-pub mod batch;
-pub mod checksum;
+pub mod engine;
 pub mod model;
-/// The contact model and the elastic laws, by their short paths.
-pub use model::contact;
-pub use model::contact::law;
-pub mod failure;
-pub mod forces;
-pub mod grains;
-pub mod impact;
-pub mod integrator;
-pub mod neighbour;
-pub mod numbering;
-pub mod origin;
-
 pub mod par;
-pub mod team;
+pub mod run;
 
-pub mod rng;
-
-pub mod walls;
-pub mod world;
-
-pub use failure::NumericalFailure;
-pub use grains::GrainSpec;
-pub use world::{World, WorldSettings};
-pub mod column;
-pub mod output;
-pub mod placement;
-pub mod recorder;
-pub mod rest;
-pub mod scene;
-pub mod snapshot;
-pub mod sweep;
-pub mod timestep;
+pub use engine::world::{World, WorldSettings};
+pub use model::failure::NumericalFailure;
+pub use model::grains::GrainSpec;

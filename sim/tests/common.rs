@@ -1,9 +1,9 @@
 //! Helpers shared by the verification tests.
 #![allow(dead_code)]
 
-use sim::contact::ContactParams;
-use sim::law::{Law, Linear, Wca};
-use sim::walls::Wall;
+use sim::model::contact::ContactParams;
+use sim::model::contact::law::{Law, Linear, Wca};
+use sim::model::walls::Wall;
 use sim::{GrainSpec, World, WorldSettings};
 
 pub const DENSITY: f64 = 8.0;

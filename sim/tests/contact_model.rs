@@ -4,12 +4,12 @@
 //! law, with friction and work on and off. Fails when any caller computes a
 //! force, a spring or a work term in its own way.
 
-use sim::batch::{BATCH, LaneForces, Lanes, compute};
-use sim::contact::law::{ElasticLaw, Hertz, Linear, Wca};
-use sim::contact::{Approach, ContactParams, ContactStep, Response, Springs};
-use sim::forces::{ContactTotals, DiscState, wall_force};
-use sim::rng::Rng;
-use sim::walls::Wall;
+use sim::engine::batch::{BATCH, LaneForces, Lanes, compute};
+use sim::engine::forces::{ContactTotals, DiscState, wall_force};
+use sim::model::contact::law::{ElasticLaw, Hertz, Linear, Wca};
+use sim::model::contact::{Approach, ContactParams, ContactStep, Response, Springs};
+use sim::model::rng::Rng;
+use sim::model::walls::Wall;
 
 /// Random pair contacts of the study's scale: radii 0.25–0.35, centres
 /// 0.9–1.03 reach apart in any direction (some 15 % not touching), relative

@@ -5,8 +5,8 @@ mod common;
 use common::measured;
 
 use sim::World;
-use sim::column::{Column, Observer, Phase};
-use sim::scene::Scene;
+use sim::run::column::{Column, Observer, Phase};
+use sim::run::scene::Scene;
 
 /// Largest |E(t) + W(t) − E(0)| seen, against the energy dissipated in all.
 struct Budget {
@@ -29,7 +29,7 @@ impl Observer for Budget {
     }
 }
 
-fn closure(scene: &str, extra: &[&str]) -> (f64, f64, sim::world::DissipatedEnergy) {
+fn closure(scene: &str, extra: &[&str]) -> (f64, f64, sim::engine::world::DissipatedEnergy) {
     let mut overrides: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
     overrides.push("collapse.max_time=4".into());
     overrides.push("collapse.min_time=4".into());
@@ -92,7 +92,7 @@ fn tracking_does_not_change_the_trajectory() {
         let scene = Scene::parse(SCENE, "budget", &["collapse.max_time=1".into()]).unwrap();
         let mut column = Column::new(scene).unwrap();
         column.world.set_work_tracking(track);
-        let _ = column.run(&mut sim::column::Silent);
+        let _ = column.run(&mut sim::run::column::Silent);
         let g = &column.world.grains;
         (g.x.clone(), g.y.clone(), g.omega.clone())
     };

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use schemas::Frame;
 use sim::World;
-use sim::column::Column;
-use sim::scene::Scene;
-use sim::snapshot::frame_of;
+use sim::engine::snapshot::frame_of;
+use sim::run::column::Column;
+use sim::run::scene::Scene;
 
 /// A column of `scene` a little way into its preparation: grains in
 /// contact with each other and with the walls, springs loaded, velocities
@@ -90,7 +90,10 @@ fn renumbering_keeps_the_state(scene: &str) {
         "no wall contact: the test must cover the wall springs"
     );
     assert_eq!(contacts, contacts_by_pair(&b), "contact records changed by renumbering");
-    let (sa, sb) = (sim::recorder::static_data(&before), sim::recorder::static_data(&after));
+    let (sa, sb) = (
+        sim::run::recorder::static_data(&before),
+        sim::run::recorder::static_data(&after),
+    );
     assert_eq!(sa.radius, sb.radius);
     assert_eq!(sa.grain, sb.grain);
     assert_eq!(sa.body_offset, sb.body_offset);

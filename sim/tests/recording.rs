@@ -9,9 +9,9 @@ use std::time::{Duration, Instant};
 
 use schemas::{Frame, Recording, Status};
 use sim::World;
-use sim::column::{Column, Observer, Phase, PhaseOutcome};
-use sim::scene::{PhaseSettings, Scene};
-use sim::snapshot::frame_of;
+use sim::engine::snapshot::frame_of;
+use sim::run::column::{Column, Observer, Phase, PhaseOutcome};
+use sim::run::scene::{PhaseSettings, Scene};
 
 /// 60 discs, fixed 2-unit preparation, frames every 0.5 (preparation) and
 /// 0.25 (collapse), contacts in both phases.
@@ -146,7 +146,7 @@ fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) {
     }
     assert!(compared > 40, "{compared} frames");
     let last = rec.frame(rec.frames() - 1, false).unwrap();
-    assert!((rec.summary.runout.unwrap() - sim::column::runout(&column.world)).abs() == 0.0);
+    assert!((rec.summary.runout.unwrap() - sim::run::column::runout(&column.world)).abs() == 0.0);
     assert_eq!(last.disc_position[0], column.world.disc_positions_by_id()[0]);
     std::fs::remove_dir_all(dir).ok();
 }
@@ -192,9 +192,9 @@ fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
     let (a, b) = (Recording::open(&one_go).unwrap(), Recording::open(&restarted).unwrap());
     // Provenance: the engine that made the run, its path, threads and command.
     let origin = &b.provenance.origin;
-    assert_eq!(origin.commit, sim::origin::COMMIT);
-    assert_eq!(origin.tree, sim::origin::TREE);
-    assert_eq!(origin.vector_path, sim::origin::VECTOR_PATH);
+    assert_eq!(origin.commit, sim::run::origin::COMMIT);
+    assert_eq!(origin.tree, sim::run::origin::TREE);
+    assert_eq!(origin.vector_path, sim::run::origin::VECTOR_PATH);
     assert_eq!(origin.threads, 1);
     assert!(!origin.host_cpu.is_empty() && !origin.profile.is_empty());
     assert!(origin.command_line.contains(" run ") && origin.command_line.contains("--from"));

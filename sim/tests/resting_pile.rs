@@ -7,8 +7,8 @@ mod common;
 use common::measured;
 
 use sim::World;
-use sim::column::{Column, Observer, Phase};
-use sim::scene::Scene;
+use sim::run::column::{Column, Observer, Phase};
+use sim::run::scene::Scene;
 
 /// The pile settles within about 20 time units (seen: at rest for good
 /// after 7 for the 200-disc demo column); the check starts at 30.
@@ -55,7 +55,7 @@ impl Observer for Drift {
         self.kinetic_end = w.measure_kinetic().kinetic();
     }
 
-    fn phase_ended(&mut self, phase: Phase, _outcome: &sim::column::PhaseOutcome, w: &World) {
+    fn phase_ended(&mut self, phase: Phase, _outcome: &sim::run::column::PhaseOutcome, w: &World) {
         if phase == Phase::Preparation {
             self.steps = w.steps - self.steps;
         }

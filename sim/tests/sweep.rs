@@ -92,7 +92,7 @@ fn the_miniature_sweep_runs_resumes_and_splits_into_indices() {
         &[
             &with_set(&format!(
                 "\"integration.steps_per_period\" = {:?}",
-                sim::timestep::default_steps_per_period(sim::law::LawKind::Wca)
+                sim::model::timestep::default_steps_per_period(sim::model::contact::law::LawKind::Wca)
             )),
             "--list",
         ],

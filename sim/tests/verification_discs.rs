@@ -4,8 +4,8 @@
 mod common;
 use common::*;
 
-use sim::grains::{disc_inertia, disc_mass};
-use sim::walls::Wall;
+use sim::model::grains::{disc_inertia, disc_mass};
+use sim::model::walls::Wall;
 use std::f64::consts::PI;
 
 /// Linear law, damping β_n: ζ = β_n/(2√(κ_n·m_eff)), restitution
@@ -84,9 +84,9 @@ fn restitution_and_duration_disc_disc_within_one_percent_at_fifty_steps() {
 
 /// Without damping, drag or friction a gas of discs conserves energy
 /// (relative drift below 1e-6 over 10^5 steps) and momentum (round-off).
-fn conservation(law: sim::law::Law) {
+fn conservation(law: sim::model::contact::law::Law) {
     let mut specs = Vec::new();
-    let mut rng = sim::rng::Rng::new(11);
+    let mut rng = sim::model::rng::Rng::new(11);
     for i in 0..8 {
         for j in 0..8 {
             let r = rng.range(0.25, 0.35);

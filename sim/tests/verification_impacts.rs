@@ -25,10 +25,10 @@
 mod common;
 use common::*;
 
-use sim::grains::disc_mass;
-use sim::impact::{Impact, Rebound};
-use sim::law::{Hertz, Law};
-use sim::walls::Wall;
+use sim::model::contact::law::{Hertz, Law};
+use sim::model::grains::disc_mass;
+use sim::model::walls::Wall;
+use sim::run::impact::{Impact, Rebound};
 use std::f64::consts::PI;
 
 const KAPPA: f64 = 5714.644;
@@ -192,7 +192,7 @@ fn impact(damping: f64, tangential: f64, spin: f64) -> Impact {
 
 /// Incidence angles 2.5°, 5°, …, 87.5° at normal speed 1 and at speed 1 (μ = 0.3): the
 /// engine at 100 steps per contact against the model integrated on its own
-/// at 20 000 (`sim::impact`), within 1 % of v_n for v_t and r·ω and 1° for
+/// at 20 000 (`sim::run::impact`), within 1 % of v_n for v_t and r·ω and 1° for
 /// the rebound angle of the contact point; undamped, where the impact
 /// slides throughout, against the closed form within 0.5 % of v_n (`linear`
 /// only: the closed form's lever-arm factor is the linear law's).

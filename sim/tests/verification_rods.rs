@@ -4,9 +4,9 @@ mod common;
 use common::*;
 
 use sim::GrainSpec;
-use sim::placement;
-use sim::rng::Rng;
-use sim::walls::Wall;
+use sim::model::rng::Rng;
+use sim::model::walls::Wall;
+use sim::run::placement;
 
 /// Single-disc grains routed through the rod path (derived disc states,
 /// reduction to grains) give exactly the disc engine's results.
@@ -104,7 +104,7 @@ fn rod_drag_follows_the_model_coefficients() {
     s.drag = 1.0;
     s.rotational_drag = 1.0;
     let mut w = world(&[spec], vec![], s);
-    let body = sim::grains::Body::new(&[r; 5], DENSITY);
+    let body = sim::model::grains::Body::new(&[r; 5], DENSITY);
     let ct = 5.0 * dt / (2.0 * body.mass);
     let cr = (5.0 + body.offsets.iter().map(|b| b * b).sum::<f64>()) * dt / (2.0 * body.inertia);
     let n = 500;
@@ -130,7 +130,7 @@ fn rod_drag_follows_the_model_coefficients() {
 /// on one line to 1e-12 relative.
 #[test]
 fn rods_stay_rigid_through_a_collapse() {
-    use sim::column::{Column, Silent};
+    use sim::run::column::{Column, Silent};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/small-rods.toml");
     let over = [
         "contact.law=linear",
@@ -138,12 +138,12 @@ fn rods_stay_rigid_through_a_collapse() {
         "collapse.max_time=2.0",
         "run.threads=1",
     ];
-    let scene = sim::scene::Scene::load(&path, &over.map(String::from)).unwrap();
+    let scene = sim::run::scene::Scene::load(&path, &over.map(String::from)).unwrap();
     let mut column = Column::new(scene).unwrap();
     // The collapse ends at its time limit by construction.
     assert!(matches!(
         column.run(&mut Silent),
-        Err(sim::column::RunError::TimeLimit { .. })
+        Err(sim::run::column::RunError::TimeLimit { .. })
     ));
     let w = &column.world;
     let (x, y) = w.disc_positions();
@@ -209,7 +209,7 @@ fn tilted_rod_picks_up_rotation_flat_rod_does_not() {
 /// less than 1e-9 and its orientation less than 1e-9 rad.
 #[test]
 fn rod_lying_on_the_floor_does_not_creep() {
-    let overlap = sim::grains::disc_mass(0.3, DENSITY) * 9.81 / 5714.644;
+    let overlap = sim::model::grains::disc_mass(0.3, DENSITY) * 9.81 / 5714.644;
     let mut w = world(&[rod(0.0, 0.3 - overlap, 0.0)], vec![Wall::floor()], rod_settings());
     let (x0, y0, t0) = (w.grains.x[0], w.grains.y[0], w.grains.theta[0]);
     for _ in 0..100_000 {
@@ -276,7 +276,7 @@ fn rod_on_incline_sticks_below_tan_mu_and_slides_above() {
     for (phi, slides) in [(0.3f64.atan(), false), (0.6f64.atan(), true)] {
         let mut s = settings(linear(), 5.0, mu, 1e-4);
         s.gravity = [g * phi.sin(), -g * phi.cos()];
-        let overlap = sim::grains::disc_mass(0.3, DENSITY) * g * phi.cos() / 5714.644;
+        let overlap = sim::model::grains::disc_mass(0.3, DENSITY) * g * phi.cos() / 5714.644;
         let mut w = world(&[rod(0.0, 0.3 - overlap, 0.0)], vec![Wall::floor()], s);
         for _ in 0..2000 {
             w.step().unwrap();

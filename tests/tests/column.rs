@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use sim::column::{Column, RunError, Silent};
-use sim::failure::FailureKind;
-use sim::scene::Scene;
+use sim::model::failure::FailureKind;
+use sim::run::column::{Column, RunError, Silent};
+use sim::run::scene::Scene;
 
 fn small(overrides: &[&str]) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/small.toml");
@@ -19,7 +19,7 @@ fn small(overrides: &[&str]) -> Scene {
     Scene::load(&path, &all).unwrap()
 }
 
-fn run_in_pool(scene: Scene, threads: usize) -> (sim::column::Outcome, Vec<f64>) {
+fn run_in_pool(scene: Scene, threads: usize) -> (sim::run::column::Outcome, Vec<f64>) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut c = Column::new(scene).unwrap();
@@ -93,8 +93,8 @@ fn shares_of_several_blocks_give_the_one_thread_result() {
 /// as the recorder does while its writer catches up.
 struct Toggling(u64);
 
-impl sim::column::Observer for Toggling {
-    fn stepped(&mut self, _phase: sim::column::Phase, _t: f64, world: &sim::World) {
+impl sim::run::column::Observer for Toggling {
+    fn stepped(&mut self, _phase: sim::run::column::Phase, _t: f64, world: &sim::World) {
         self.0 += 1;
         world.alone().set(self.0 % 74 < 37);
     }
@@ -149,7 +149,7 @@ fn huge_time_step_is_caught_with_a_clear_message() {
 #[test]
 fn fixed_collapse_duration_ends_the_run_there() {
     let (o, _) = run_in_pool(small(&["collapse.duration=0.5", "run.threads=1"]), 1);
-    assert_eq!(o.collapse.reason, sim::column::StopReason::Duration);
+    assert_eq!(o.collapse.reason, sim::run::column::StopReason::Duration);
     assert!(
         o.collapse.duration >= 0.5 && o.collapse.duration < 0.5 + 1.001 * o.dt,
         "ended at t = {}",

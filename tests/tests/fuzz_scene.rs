@@ -9,8 +9,8 @@
 mod common;
 
 use proptest::prelude::*;
-use sim::column::Column;
-use sim::scene::{Scene, SceneError};
+use sim::run::column::Column;
+use sim::run::scene::{Scene, SceneError};
 
 const BASE: &str = "name = \"fuzz\"\nseed = 3\n[column]\ngrains = 20\nhalf_width = 2.0\n";
 
@@ -20,7 +20,7 @@ fn scene_keys() -> Vec<String> {
     let scene = Scene::parse(BASE, "base", &[]).unwrap();
     let table: toml::Table = toml::from_str(&scene.to_toml()).unwrap();
     let mut flat = Vec::new();
-    sim::sweep::flatten("", &table, &mut flat);
+    sim::run::sweep::flatten("", &table, &mut flat);
     let mut keys: Vec<String> = flat.into_iter().map(|(k, _)| k).collect();
     for optional in [
         "material.rotational_drag",

@@ -1,6 +1,6 @@
 //! Golden trajectories: small disc and rod columns, prepared and collapsed
 //! for a few thousand steps with each contact law, end in a state whose
-//! checksum (`sim::checksum::state`) is pinned here, at one and at two
+//! checksum (`sim::engine::checksum::state`) is pinned here, at one and at two
 //! threads. `bash tests/vector_paths.sh` runs this file again in builds for
 //! each vector path this machine has (AVX-512, AVX2, scalar); the pinned
 //! values are the same for all of them.
@@ -11,8 +11,8 @@
 
 use std::path::Path;
 
-use sim::column::{Column, Silent};
-use sim::scene::Scene;
+use sim::run::column::{Column, Silent};
+use sim::run::scene::Scene;
 
 /// A small column of `scene` (under data/scenes) with `overrides`, prepared
 /// for 2 time units and collapsed for 1, on `threads` threads: its final
@@ -29,7 +29,7 @@ fn golden(scene: &str, overrides: &[&str], threads: usize) -> (u64, u64) {
     let scene = Scene::load(&path, &all).unwrap();
     let mut column = Column::new(scene).unwrap();
     let outcome = column.run(&mut Silent).unwrap();
-    (sim::checksum::state(&column.world), outcome.steps)
+    (sim::engine::checksum::state(&column.world), outcome.steps)
 }
 
 /// The case at one and two threads against its pinned checksum and steps.
@@ -38,7 +38,7 @@ fn check(name: &str, scene: &str, overrides: &[&str], pinned: (u64, u64)) {
     let two = golden(scene, overrides, 2);
     println!(
         "{name} ({}): {:#018x}, {} steps at one thread; {:#018x} at two",
-        sim::origin::VECTOR_PATH,
+        sim::run::origin::VECTOR_PATH,
         one.0,
         one.1,
         two.0
@@ -48,7 +48,7 @@ fn check(name: &str, scene: &str, overrides: &[&str], pinned: (u64, u64)) {
         one,
         pinned,
         "{name}: the trajectory changed (vector path {}): pin the new value only with a commit that says why",
-        sim::origin::VECTOR_PATH
+        sim::run::origin::VECTOR_PATH
     );
 }
 

@@ -12,10 +12,10 @@
 mod common;
 
 use proptest::prelude::*;
-use sim::column::{Column, Observer, Phase};
-use sim::contact::ContactParams;
-use sim::law::{Hertz, Law, Linear, Wca};
-use sim::scene::Scene;
+use sim::model::contact::ContactParams;
+use sim::model::contact::law::{Hertz, Law, Linear, Wca};
+use sim::run::column::{Column, Observer, Phase};
+use sim::run::scene::Scene;
 use sim::{GrainSpec, World, WorldSettings};
 
 const KN: f64 = 5714.644;
@@ -231,14 +231,14 @@ fn closure(text: &str, refined: bool) -> Result<Option<(f64, f64)>, TestCaseErro
     prop_assert!(c.finite, "a non-finite state\n{text}");
     match &outcome {
         // A run ends at rest or at its time limit…
-        Ok(_) | Err(sim::column::RunError::TimeLimit { .. }) => {
+        Ok(_) | Err(sim::run::column::RunError::TimeLimit { .. }) => {
             prop_assert!(all_finite(&column.world), "{text}");
         }
         // …or, when a random scene is beyond its law's range (a soft
         // `linear` law under falling rods), with the engine's own failure,
         // caught before any non-finite value (the observer saw only finite
         // states).
-        Err(sim::column::RunError::Numerical { .. }) => return Ok(None),
+        Err(sim::run::column::RunError::Numerical { .. }) => return Ok(None),
         Err(e) => prop_assert!(false, "{e}\n{text}"),
     }
     let dissipated = column.world.dissipated.total();
@@ -347,7 +347,7 @@ proptest! {
             threads: 1,
         };
         let half = 0.5 * side + 0.45;
-        let walls = vec![sim::walls::Wall::floor(), sim::walls::Wall::left(half), sim::walls::Wall::right(half)];
+        let walls = vec![sim::model::walls::Wall::floor(), sim::model::walls::Wall::left(half), sim::model::walls::Wall::right(half)];
         let mut w = World::new(&specs, walls, settings);
         let energy = w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy();
         // An overlap past the `wca` divergence has no finite energy: then the

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use sim::scene::Scene;
+use sim::run::scene::Scene;
 
 #[test]
 fn bad_scenes_are_rejected_with_their_expected_message() {

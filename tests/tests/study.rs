@@ -64,7 +64,7 @@ fn a_miniature_sweep_is_recorded_and_reported() {
         }
     }
     // The report names the engine that recorded the runs and the analyzer that wrote it.
-    let engine = match (sim::origin::COMMIT, sim::origin::TREE) {
+    let engine = match (sim::run::origin::COMMIT, sim::run::origin::TREE) {
         ("unknown", _) => "unknown".to_string(),
         (c, "dirty") => format!("{}-dirty", &c[..7]),
         (c, _) => c[..7].to_string(),
@@ -158,8 +158,8 @@ fn the_report_compares_time_steps_and_sizes() {
              [[grid]]\n\"column.grains\" = [80]\n\"column.half_width\" = [4.24]\n",
             root.join("data/scenes/small.toml").display(),
             // The study law's default step and half of it.
-            n = sim::timestep::default_steps_per_period(sim::law::LawKind::Wca),
-            n2 = 2.0 * sim::timestep::default_steps_per_period(sim::law::LawKind::Wca),
+            n = sim::model::timestep::default_steps_per_period(sim::model::contact::law::LawKind::Wca),
+            n2 = 2.0 * sim::model::timestep::default_steps_per_period(sim::model::contact::law::LawKind::Wca),
         ),
     )
     .unwrap();

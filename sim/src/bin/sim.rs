@@ -13,14 +13,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use schemas::{RunSummary, Status};
 use signal_hook::consts::{SIGINT, SIGTERM};
-use sim::column::{Column, Observer, Outcome, Phase, PhaseOutcome, RunError, effective_threads};
-use sim::recorder::Recorder;
-use sim::scene::{PhaseSettings, Scene};
-use sim::world::World;
+use sim::engine::world::World;
+use sim::run::column::{Column, Observer, Outcome, Phase, PhaseOutcome, RunError, effective_threads};
+use sim::run::recorder::Recorder;
+use sim::run::scene::{PhaseSettings, Scene};
 
-/// A page left free after each large allocation (see `sim::alloc`).
+/// A page left free after each large allocation (see `sim::par::alloc`).
 #[global_allocator]
-static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;
+static ALLOC: sim::par::alloc::Gapped = sim::par::alloc::Gapped;
 
 /// Two-dimensional DEM simulator of granular column collapse.
 #[derive(Parser)]
@@ -137,7 +137,7 @@ fn sweep_command(
     jobs: Option<usize>,
     only: &[String],
 ) -> ExitCode {
-    use sim::sweep::{Ended, RunState, Sweep, execute, state, write_shared};
+    use sim::run::sweep::{Ended, RunState, Sweep, execute, state, write_shared};
     let sweep = match Sweep::load(path) {
         Ok(s) => s,
         Err(e) => {
@@ -158,7 +158,7 @@ fn sweep_command(
             }
         }
     }
-    let selected = |r: &sim::sweep::Run| {
+    let selected = |r: &sim::run::sweep::Run| {
         wanted
             .iter()
             .all(|(k, v)| r.values.iter().any(|(key, value)| key == k && value == v))
@@ -228,7 +228,7 @@ fn sweep_command(
     let stop = stop_flag();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let total = todo.len();
-    let report = |run: &sim::sweep::Run, ended: &Ended, seconds: f64| {
+    let report = |run: &sim::run::sweep::Run, ended: &Ended, seconds: f64| {
         let k = done.fetch_add(1, Ordering::Relaxed) + 1;
         let what = match ended {
             Ended::Completed => "completed".to_string(),
@@ -314,153 +314,167 @@ fn run(args: RunArgs) -> ExitCode {
         }
     }
     let threads = effective_threads(scene.run.threads);
-    let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: cannot start {threads} worker threads: {e}");
-            return ExitCode::from(1);
-        }
-    };
     let scene_text = scene.to_toml();
-    pool.install(|| {
-        let prepared = match &args.from {
-            None => None,
-            Some(from) => match schemas::Recording::open(from) {
-                Ok(r) => Some(r),
-                Err(e) => {
-                    eprintln!("error: --from: {e}");
-                    return ExitCode::from(2);
-                }
-            },
-        };
-        let built = match &prepared {
-            None => Column::new(scene),
-            Some(rec) => Column::from_recording(scene, rec, args.frame),
-        };
-        let mut column = match built {
-            Ok(c) => c,
+    let prepared = match &args.from {
+        None => None,
+        Some(from) => match schemas::Recording::open(from) {
+            Ok(r) => Some(r),
             Err(e) => {
-                eprintln!("error: {e}");
+                eprintln!("error: --from: {e}");
                 return ExitCode::from(2);
             }
-        };
-        let w = &column.world;
-        eprintln!(
-            "scene {}: {} grains of {} disc(s) ({} discs), R0 = {}, law {}, {} thread(s)",
-            args.path.display(),
-            w.grains.len(),
-            column.scene.column.discs_per_grain,
-            w.discs.len(),
-            column.scene.column.half_width,
-            column.scene.contact.law.name(),
-            threads
-        );
-        match &column.dt_choice {
-            Some(choice) => {
-                eprintln!("time step chosen: {choice}");
-                if let Some(w) = choice.margin_warning() {
-                    eprintln!("warning: {w}");
-                }
-            }
-            None => eprintln!("time step fixed by the scene: dt = {:.4e}", w.settings().dt),
-        }
-        let prepared_from = args.from.as_ref().map(|p| match args.frame {
-            Some(k) => format!("{} (frame {k})", p.display()),
-            None => format!("{} (checkpoint prepared)", p.display()),
-        });
-        if let Some(p) = &prepared_from {
-            eprintln!("starting the collapse from {p}");
-        }
-        let stop = stop_flag();
-        let recorder = if column.scene.record.enabled {
-            column.world.set_work_tracking(true);
-            match Recorder::start(&output, &column, prepared_from, stop.clone()) {
-                Ok(r) => Some(r),
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(1);
-                }
-            }
-        } else {
-            None
-        };
-        let mut observer = RunObserver {
-            progress: Progress::new(args.quiet, column.scene.column.half_width),
-            recorder,
-            stop,
-        };
-        let result = if prepared.is_some() {
-            column.run_prepared(&mut observer)
-        } else {
-            column.run(&mut observer)
-        };
-        observer.progress.finish();
-        let (status, summary) = match &result {
-            Ok(o) => (
-                Status::Completed,
-                RunSummary {
-                    initial_height: Some(o.initial_height),
-                    aspect_ratio: Some(o.aspect_ratio),
-                    preparation_stop: o.preparation.map(|p| p.reason.describe().to_string()),
-                    collapse_stop: Some(o.collapse.reason.describe().to_string()),
-                    runout: Some(o.runout),
-                    final_height: Some(o.final_height),
-                    wall_seconds: Some(o.wall_seconds),
-                },
-            ),
-            Err(RunError::Interrupted { .. }) if observer.stop.load(Ordering::Relaxed) => {
-                (Status::Interrupted, RunSummary::default())
-            }
-            Err(e) => (Status::Failed(e.to_string()), RunSummary::default()),
-        };
-        let mut code = match &result {
-            Ok(_) => ExitCode::SUCCESS,
-            Err(RunError::TimeLimit { .. }) => ExitCode::from(3),
-            Err(RunError::Setup(_)) => ExitCode::from(2),
-            Err(RunError::Interrupted { .. }) if observer.stop.load(Ordering::Relaxed) => ExitCode::from(130),
-            Err(_) => ExitCode::from(1),
-        };
-        if let Err(e) = &result {
+        },
+    };
+    let built = match &prepared {
+        None => Column::new(scene),
+        Some(rec) => Column::from_recording(scene, rec, args.frame),
+    };
+    let mut column = match built {
+        Ok(c) => c,
+        Err(e) => {
             eprintln!("error: {e}");
+            return ExitCode::from(2);
         }
-        if let Some(recorder) = observer.recorder.take() {
-            let path = recorder.path().to_path_buf();
-            match recorder.finish(status.clone(), &column.world, summary) {
-                Ok(()) => {
-                    let (x3, x2) = schemas::xdmf::sidecar_paths(&path);
-                    eprintln!(
-                        "recorded {} (status {}), sidecars {} and {}",
-                        path.display(),
-                        status.text(),
-                        x3.display(),
-                        x2.display()
-                    );
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    code = ExitCode::from(1);
-                }
+    };
+    announce(&args, &column, threads);
+    let prepared_from = args.from.as_ref().map(|p| match args.frame {
+        Some(k) => format!("{} (frame {k})", p.display()),
+        None => format!("{} (checkpoint prepared)", p.display()),
+    });
+    if let Some(p) = &prepared_from {
+        eprintln!("starting the collapse from {p}");
+    }
+    let stop = stop_flag();
+    let recorder = if column.scene.record.enabled {
+        column.world.set_work_tracking(true);
+        match Recorder::start(&output, &column, prepared_from, stop.clone()) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
             }
         }
-        if let Ok(outcome) = &result {
-            print_summary(outcome);
-            if column.scene.output.final_csv {
-                let csv = output.with_extension("csv");
-                let summary = output.with_extension("summary.toml");
-                let written = sim::output::write_final_state(&csv, &column.world).and_then(|_| {
-                    sim::output::write_atomically(&summary, |f| {
-                        f.write_all(sim::output::summary_toml(outcome, &scene_text).as_bytes())
-                    })
-                });
-                if let Err(e) = written {
-                    eprintln!("error: cannot write {}: {e}", csv.display());
-                    return ExitCode::from(1);
-                }
-                eprintln!("wrote {} and {}", csv.display(), summary.display());
+    } else {
+        None
+    };
+    let mut observer = RunObserver {
+        progress: Progress::new(args.quiet, column.scene.column.half_width),
+        recorder,
+        stop,
+    };
+    let result = if prepared.is_some() {
+        column.run_prepared(&mut observer)
+    } else {
+        column.run(&mut observer)
+    };
+    observer.progress.finish();
+    let stopped = observer.stop.load(Ordering::Relaxed);
+    let (status, summary, mut code) = ending(&result, stopped);
+    if let Err(e) = &result {
+        eprintln!("error: {e}");
+    }
+    if let Some(recorder) = observer.recorder.take() {
+        let path = recorder.path().to_path_buf();
+        match recorder.finish(status.clone(), &column.world, summary) {
+            Ok(()) => {
+                let (x3, x2) = schemas::xdmf::sidecar_paths(&path);
+                eprintln!(
+                    "recorded {} (status {}), sidecars {} and {}",
+                    path.display(),
+                    status.text(),
+                    x3.display(),
+                    x2.display()
+                );
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                code = ExitCode::from(1);
             }
         }
-        code
-    })
+    }
+    if let Ok(outcome) = &result {
+        print_summary(outcome);
+        if column.scene.output.final_csv
+            && let Err(code) = write_final_state(&output, &column, outcome, &scene_text)
+        {
+            return code;
+        }
+    }
+    code
+}
+
+/// What the run is about to do, on stderr: the scene, the grains, the law,
+/// the threads and the time step (with the chooser's warning).
+fn announce(args: &RunArgs, column: &Column, threads: usize) {
+    let w = &column.world;
+    eprintln!(
+        "scene {}: {} grains of {} disc(s) ({} discs), R0 = {}, law {}, {} thread(s)",
+        args.path.display(),
+        w.grains.len(),
+        column.scene.column.discs_per_grain,
+        w.discs.len(),
+        column.scene.column.half_width,
+        column.scene.contact.law.name(),
+        threads
+    );
+    match &column.dt_choice {
+        Some(choice) => {
+            eprintln!("time step chosen: {choice}");
+            if let Some(w) = choice.margin_warning() {
+                eprintln!("warning: {w}");
+            }
+        }
+        None => eprintln!("time step fixed by the scene: dt = {:.4e}", w.settings().dt),
+    }
+}
+
+/// The recording's status and summary and the exit code of a run's result
+/// (`stopped`: a signal asked it to stop).
+fn ending(result: &Result<Outcome, RunError>, stopped: bool) -> (Status, RunSummary, ExitCode) {
+    match result {
+        Ok(o) => (
+            Status::Completed,
+            RunSummary {
+                initial_height: Some(o.initial_height),
+                aspect_ratio: Some(o.aspect_ratio),
+                preparation_stop: o.preparation.map(|p| p.reason.describe().to_string()),
+                collapse_stop: Some(o.collapse.reason.describe().to_string()),
+                runout: Some(o.runout),
+                final_height: Some(o.final_height),
+                wall_seconds: Some(o.wall_seconds),
+            },
+            ExitCode::SUCCESS,
+        ),
+        Err(RunError::Interrupted { .. }) if stopped => {
+            (Status::Interrupted, RunSummary::default(), ExitCode::from(130))
+        }
+        Err(e) => {
+            let code = match e {
+                RunError::TimeLimit { .. } => ExitCode::from(3),
+                RunError::Setup(_) => ExitCode::from(2),
+                _ => ExitCode::from(1),
+            };
+            (Status::Failed(e.to_string()), RunSummary::default(), code)
+        }
+    }
+}
+
+/// `output.final_csv`: the final state as CSV and the summary as TOML beside
+/// the recording.
+fn write_final_state(output: &Path, column: &Column, outcome: &Outcome, scene_text: &str) -> Result<(), ExitCode> {
+    let csv = output.with_extension("csv");
+    let summary = output.with_extension("summary.toml");
+    let written = sim::run::output::write_final_state(&csv, &column.world).and_then(|_| {
+        sim::run::output::write_atomically(&summary, |f| {
+            f.write_all(sim::run::output::summary_toml(outcome, scene_text).as_bytes())
+        })
+    });
+    if let Err(e) = written {
+        eprintln!("error: cannot write {}: {e}", csv.display());
+        return Err(ExitCode::from(1));
+    }
+    eprintln!("wrote {} and {}", csv.display(), summary.display());
+    Ok(())
 }
 
 /// The progress display, the recorder and the stop flag, as one observer.
@@ -581,7 +595,7 @@ impl Progress {
 impl Observer for Progress {
     fn phase_started(&mut self, phase: Phase, settings: &PhaseSettings, world: &World) {
         if phase == Phase::Collapse {
-            let h0 = sim::column::top(world);
+            let h0 = sim::run::column::top(world);
             let a = h0 / self.half_width;
             self.bar
                 .suspend(|| eprintln!("prepared: H0 = {h0:.4}, a = H0/R0 = {a:.4}; walls removed at t = 0"));

@@ -36,7 +36,7 @@ pub trait SceneLaw: ElasticLaw {
     /// The law with the scene's constants.
     fn from_constants(c: &LawConstants) -> Self;
     /// Steps per contact period of the stiffest expected contact when the
-    /// time step is chosen (`crate::timestep`), from the work–precision study.
+    /// time step is chosen (`crate::model::timestep`), from the work–precision study.
     const STEPS_PER_PERIOD: f64;
 }
 

@@ -1,14 +1,19 @@
-//! Deterministic chunked loops: a pass over `n` items is cut into chunks of
-//! a fixed size, each chunk's result is stored at its index, and reductions
-//! over chunk results run in index order. Results are therefore identical
-//! for any thread count (the chunking never depends on it).
+//! Thread machinery, no physics. Deterministic chunked loops: a pass over
+//! `n` items is cut into chunks of a fixed size, each chunk's result is
+//! stored at its index, and reductions over chunk results run in index
+//! order. Results are therefore identical for any thread count (the
+//! chunking never depends on it). The threads are a spinning [`team`];
+//! [`alloc`] is the allocator that keeps large arrays apart.
+
+pub mod alloc;
+pub mod team;
 
 use std::ops::Range;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use crate::team::{MAX_THREADS, Team};
+use crate::par::team::{MAX_THREADS, Team};
 
 /// A mutable slice shared between the chunks of one pass, each chunk
 /// touching only its own disjoint range.

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::engine::rest::{Criterion, CriterionKind};
 use crate::model::contact::ContactParams;
 use crate::model::contact::law::{Law, LawConstants, LawKind};
-use crate::rest::{Criterion, CriterionKind};
 
 /// A scene: one column experiment.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -597,7 +597,7 @@ impl Scene {
     pub fn steps_per_period(&self) -> f64 {
         self.integration
             .steps_per_period
-            .unwrap_or(crate::timestep::default_steps_per_period(self.contact.law))
+            .unwrap_or(crate::model::timestep::default_steps_per_period(self.contact.law))
     }
 }
 

@@ -24,12 +24,12 @@ use std::time::{Duration, Instant};
 
 use schemas::{Frame, Provenance, RunSummary, StaticData, Status, WallInfo, WriteError, WriteOptions, Writer};
 
-use crate::column::{Column, Observer, Phase, PhaseOutcome, top};
-use crate::numbering::by_id;
+use crate::engine::numbering::by_id;
+use crate::engine::snapshot::{ContactInputs, ContactModel, complete_frame, fill_frame, fill_frame_deferred, frame_of};
+use crate::engine::world::World;
 use crate::par::Alone;
-use crate::scene::{PhaseRecord, PhaseSettings, RecordSettings};
-use crate::snapshot::{ContactInputs, ContactModel, complete_frame, fill_frame, fill_frame_deferred, frame_of};
-use crate::world::World;
+use crate::run::column::{Column, Observer, Phase, PhaseOutcome, top};
+use crate::run::scene::{PhaseRecord, PhaseSettings, RecordSettings};
 
 /// Frames that may wait for the writer, in bytes of frame data, before the
 /// simulation waits for it to write them all (2 to [`QUEUE_FRAMES`] frames).
@@ -114,7 +114,7 @@ pub fn provenance(column: &Column, prepared_from: Option<String>) -> Provenance 
         dt: column.world.settings().dt,
         placement_height: column.placement_height,
         prepared_from,
-        origin: crate::origin::of_this_run(column.world.settings().threads),
+        origin: crate::run::origin::of_this_run(column.world.settings().threads),
     }
 }
 
@@ -143,6 +143,8 @@ pub struct Recorder {
     last_step: Option<u64>,
     /// The time origin is at wall removal (always, once the collapse runs).
     origin_at_removal: bool,
+    /// R0 of the column (length), for a = H0/R0 in the summary.
+    half_width: f64,
     stop: Arc<AtomicBool>,
     failed: Arc<AtomicBool>,
     /// Set while the writer catches up: the simulation runs on one thread
@@ -235,6 +237,7 @@ impl Recorder {
             next: 0.0,
             last_step: None,
             origin_at_removal: false,
+            half_width: column.scene.column.half_width,
             stop,
             failed,
             alone,
@@ -370,14 +373,9 @@ impl Observer for Recorder {
             self.send(Message::WallsRemoved(outcome.duration));
             self.origin_at_removal = true;
             let h0 = top(world);
-            let r0 = -world
-                .walls
-                .iter()
-                .find(|w| w.name == "left wall")
-                .map_or(f64::NAN, |w| w.offset);
             self.send(Message::Summary(RunSummary {
                 initial_height: Some(h0),
-                aspect_ratio: Some(h0 / r0),
+                aspect_ratio: Some(h0 / self.half_width),
                 preparation_stop: Some(outcome.reason.describe().into()),
                 ..RunSummary::default()
             }));

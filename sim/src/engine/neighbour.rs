@@ -15,7 +15,7 @@
 
 /// Discs per block of the force pass (and the unit of the threads' shares
 /// of it). Column runs number the grains by position (see
-/// [`crate::numbering`]), so few pairs cross from one block into another.
+/// [`crate::engine::numbering`]), so few pairs cross from one block into another.
 /// (64 was no faster at two threads and 3 % slower at one, 2026-12-16.)
 pub const DISCS_PER_BLOCK: usize = 128;
 
@@ -100,7 +100,7 @@ impl NeighbourList {
             r_max,
         } = extents(x, y, radius);
         // The grid's axes (u, v), rows of cells along u: the longer side, as
-        // the grains are numbered (see `crate::numbering`), so a wide pile
+        // the grains are numbered (see `crate::engine::numbering`), so a wide pile
         // has (u, v) = (y, x). The cells' order then follows the discs' and
         // each thread's discs meet their neighbours in nearby slots. The
         // search is symmetric in x and y (dx² + dy² is dy² + dx² to the bit);
@@ -688,7 +688,7 @@ pub fn max_displacement_squared(x: &[f64], y: &[f64], x0: &[f64], y0: &[f64]) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::Rng;
+    use crate::model::rng::Rng;
 
     /// The lane-wise extents equal a plain running min and max over the
     /// finite positions, for every count from 0 to 20 (whole lanes and

@@ -7,8 +7,8 @@
 
 use std::f64::consts::PI;
 
-use crate::grains::{Body, GrainSpec};
-use crate::rng::Rng;
+use crate::model::grains::{Body, GrainSpec};
+use crate::model::rng::Rng;
 
 /// Attempts per grain before the region is made taller.
 const ATTEMPTS: usize = 2000;

@@ -5,11 +5,11 @@
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
-use crate::batch::{BatchScratch, for_each_batch};
+use crate::engine::batch::{BatchScratch, for_each_batch};
+use crate::engine::neighbour::NeighbourList;
 use crate::model::contact::law::ElasticLaw;
 use crate::model::contact::{Approach, ContactStep, Dissipation, tangential};
-use crate::neighbour::NeighbourList;
-use crate::walls::{MAX_WALLS, Wall};
+use crate::model::walls::{MAX_WALLS, Wall};
 
 /// The state of one disc as the pair loop reads it, packed so that a
 /// neighbour's data is one cache line: position, velocity (v½ during a
@@ -69,7 +69,7 @@ impl PendingSum {
     }
 }
 
-/// The pair pass of one block of discs (see [`crate::neighbour::DISCS_PER_BLOCK`])
+/// The pair pass of one block of discs (see [`crate::engine::neighbour::DISCS_PER_BLOCK`])
 /// within a thread's share of the discs: `pairs` are the block's pairs (first
 /// disc in the block) with their springs `xi`, the new springs going to
 /// `xi_next`; `pending` holds the sums of discs `base..share_end`, from the
@@ -97,7 +97,7 @@ pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 /// holds the sums of discs from `base`.
 #[inline(always)]
 fn add_to_sums(
-    forces: &crate::batch::LaneForces,
+    forces: &crate::engine::batch::LaneForces,
     p: &[[u32; 2]],
     base: usize,
     share_end: u32,
@@ -120,7 +120,7 @@ fn add_to_sums(
 /// field at a time.
 #[inline(always)]
 fn add_plain(
-    forces: &crate::batch::LaneForces,
+    forces: &crate::engine::batch::LaneForces,
     k: usize,
     pairs: &[[u32; 2]],
     base: usize,
@@ -150,7 +150,7 @@ fn add_plain(
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline(always)]
 fn add_four_avx2(
-    forces: &crate::batch::LaneForces,
+    forces: &crate::engine::batch::LaneForces,
     k: usize,
     pairs: &[[u32; 2]],
     base: usize,
@@ -158,7 +158,7 @@ fn add_four_avx2(
     pending: &mut [PendingSum],
 ) {
     use std::arch::x86_64::*;
-    assert!(pairs.len() == 4 && k + 4 <= crate::batch::BATCH);
+    assert!(pairs.len() == 4 && k + 4 <= crate::engine::batch::BATCH);
     // SAFETY: lanes k..k + 4 exist (checked); the sums are indexed with
     // bounds checks; a PendingSum is four f64, 32-byte aligned (checked at
     // compile time), as the aligned load and store need.
@@ -173,7 +173,7 @@ fn add_four_avx2(
                 _mm256_permute2f128_pd::<0x31>(ab13, cd13),
             ]
         };
-        let lane = |l: &[f64; crate::batch::BATCH]| _mm256_loadu_pd(l.as_ptr().add(k));
+        let lane = |l: &[f64; crate::engine::batch::BATCH]| _mm256_loadu_pd(l.as_ptr().add(k));
         let (fx, fy) = (lane(&forces.fx), lane(&forces.fy));
         let zero = _mm256_setzero_pd();
         let on_i = transpose([fx, fy, lane(&forces.torque_i), zero]);
@@ -405,8 +405,8 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::batch::{BATCH, LaneForces};
-    use crate::rng::Rng;
+    use crate::engine::batch::{BATCH, LaneForces};
+    use crate::model::rng::Rng;
 
     /// A batch's forces added to the sums through [`add_to_sums`] (groups of
     /// four with AVX2, the plain loop for the rest) equal the plain loop's

@@ -20,7 +20,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::scene::{Scene, SceneError};
+use crate::run::scene::{Scene, SceneError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {

@@ -4,11 +4,11 @@
 
 use schemas::{Contacts, Frame, Observables, WallContacts};
 
+use crate::engine::numbering::{by_id, interleaved_by_id, invert};
+use crate::engine::world::{DissipatedEnergy, World};
 use crate::model::contact::law::Law;
 use crate::model::contact::{Approach, ContactParams, ContactStep, Springs};
-use crate::numbering::{by_id, interleaved_by_id, invert};
-use crate::walls::{MAX_WALLS, Wall};
-use crate::world::{DissipatedEnergy, World};
+use crate::model::walls::{MAX_WALLS, Wall};
 
 /// Relative margin under which a spring counts as sitting at the Coulomb
 /// cap: frames evaluate F_n at v(n+1), the step capped it with F_n at v½.
@@ -271,7 +271,7 @@ impl World {
             }
         }
         for s in &mut self.wall_xi {
-            *s = [0.0; crate::walls::MAX_WALLS];
+            *s = [0.0; crate::model::walls::MAX_WALLS];
         }
         for ((&d, &k), &spring) in wall_contacts
             .disc
@@ -300,7 +300,7 @@ impl World {
 
 /// What a world's contact records are computed from, in the discs' ids,
 /// into `inputs` (its buffers reused): each pair (i, j) named by its discs'
-/// ids, i < j (its spring unchanged: see [`crate::neighbour::NeighbourList::renumber`]),
+/// ids, i < j (its spring unchanged: see [`crate::engine::neighbour::NeighbourList::renumber`]),
 /// and the wall springs in id order.
 fn contact_inputs_into(world: &World, inputs: &mut ContactInputs) {
     let id = &world.numbering().disc_id;

@@ -5,8 +5,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::column::Outcome;
-use crate::world::World;
+use crate::engine::world::World;
+use crate::run::column::Outcome;
 
 /// Writes `path` atomically (temporary file, then rename).
 pub fn write_atomically(path: &Path, body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> std::io::Result<()> {
@@ -33,7 +33,7 @@ pub fn write_final_state(path: &Path, world: &World) -> std::io::Result<()> {
         let d = &world.discs;
         let ids = world.numbering();
         let mut internal_of = Vec::new();
-        crate::numbering::invert(&ids.disc_id, &mut internal_of);
+        crate::engine::numbering::invert(&ids.disc_id, &mut internal_of);
         for (i, &k) in internal_of.iter().enumerate() {
             let k = k as usize;
             let g = d.grain[k] as usize;

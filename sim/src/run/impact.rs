@@ -5,11 +5,11 @@
 //! step. Used by the verification tests (`sim/tests/verification_impacts.rs`)
 //! and the benchmark figure (`bench/impacts.sh`).
 
-use crate::grains::{GrainSpec, disc_inertia, disc_mass};
+use crate::engine::world::{World, WorldSettings};
 use crate::model::contact::ContactParams;
 use crate::model::contact::law::{Hertz, Law, Linear};
-use crate::walls::Wall;
-use crate::world::{World, WorldSettings};
+use crate::model::grains::{GrainSpec, disc_inertia, disc_mass};
+use crate::model::walls::Wall;
 use std::f64::consts::PI;
 
 /// One disc meeting the floor, no gravity, no drag: the `linear` law, or

@@ -5,8 +5,8 @@
 //! rows. Everything a run records or reports is in the scene's numbering
 //! (the grains' ids), so the renumbering never shows outside the engine.
 
-use crate::grains::RenumberScratch;
-use crate::walls::MAX_WALLS;
+use crate::model::grains::RenumberScratch;
+use crate::model::walls::MAX_WALLS;
 
 /// The id (the scene's number) of each grain and disc, by internal number,
 /// and when to renumber.

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::world::StepSummary;
+use crate::engine::world::StepSummary;
 
 /// Which criterion decides that a phase has come to rest.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -10,7 +10,7 @@
 //! time, give the same bits. The vector unit is the widest the build
 //! targets (`target-cpu`).
 
-use crate::forces::{ContactTotals, DiscState};
+use crate::engine::forces::{ContactTotals, DiscState};
 use crate::model::contact::law::ElasticLaw;
 use crate::model::contact::{Approach, ContactStep};
 
@@ -376,7 +376,7 @@ fn copy_lanes(dst: &mut [f64], src: &[f64]) {
 
 /// [`compute`] with the widest vector unit the build targets. The choice is
 /// made at compile time (`target-cpu`), never at run time, so that a
-/// build's vector path is fixed and recorded (`crate::origin::VECTOR_PATH`).
+/// build's vector path is fixed and recorded (`crate::run::origin::VECTOR_PATH`).
 #[inline(always)]
 pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     step: &ContactStep<L>,
@@ -420,7 +420,7 @@ fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::Rng;
+    use crate::model::rng::Rng;
 
     /// [`Lanes::gather`] (groups of eight with AVX-512, the plain loop for
     /// the rest) puts each pair's differences, radii, spins and spring in its

@@ -96,7 +96,7 @@ impl KickArrays {
             drag_dt,
             rot_drag_dt,
         ] {
-            crate::grains::permute(v, order, scratch);
+            crate::model::grains::permute(v, order, scratch);
         }
     }
 

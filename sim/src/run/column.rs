@@ -4,15 +4,15 @@
 
 use std::time::Instant;
 
-use crate::failure::NumericalFailure;
-use crate::grains::{Body, GrainSpec};
-use crate::placement;
-use crate::rest::{CriterionKind, RestDetector};
-use crate::rng::Rng;
-use crate::scene::{PhaseSettings, Scene};
-use crate::timestep::{self, LoadEstimate, TimeStepChoice};
-use crate::walls::Wall;
-use crate::world::{PhaseTimes, World, WorldSettings};
+use crate::engine::rest::{CriterionKind, RestDetector};
+use crate::engine::world::{PhaseTimes, World, WorldSettings};
+use crate::model::failure::NumericalFailure;
+use crate::model::grains::{Body, GrainSpec};
+use crate::model::rng::Rng;
+use crate::model::timestep::{self, LoadEstimate, TimeStepChoice};
+use crate::model::walls::Wall;
+use crate::run::placement;
+use crate::run::scene::{PhaseSettings, Scene};
 
 /// The two phases of a column run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -336,7 +336,7 @@ impl Column {
     }
 
     /// Renumbers the grains by position now and every
-    /// [`RENUMBER_EVERY_STEPS`] steps (see [`crate::numbering`]).
+    /// [`RENUMBER_EVERY_STEPS`] steps (see [`crate::engine::numbering`]).
     fn renumber(&mut self) {
         self.world.renumber();
         self.world.set_renumbering(RENUMBER_EVERY_STEPS);

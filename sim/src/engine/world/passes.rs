@@ -1,0 +1,586 @@
+//! The passes of a step over the world's arrays: the first kick and drift,
+//! the rods' disc states, the force pass (pairs by block of discs, then
+//! walls, gravity and the second kick) and their kernels. Each runs on the
+//! thread team in chunks of fixed size (`crate::par`).
+
+use super::*;
+
+impl World {
+    /// First kick and drift of every grain (MODEL.md §4); single-disc
+    /// grains also refresh the packed disc state the pair loop reads, and
+    /// the pass returns the largest squared displacement of a disc since
+    /// the list's build (rods: see [`Self::derive_discs`]).
+    pub(super) fn kick_drift<const DRAG: bool, const WORK: bool>(&mut self) -> (f64, f64) {
+        let dt = self.settings.dt;
+        let pack = !self.rod_path;
+        let g = &mut self.grains;
+        let n = g.len();
+        let position = SharedTriple::new(&mut g.x, &mut g.y, &mut g.theta);
+        let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
+        let sstate = Shared::new(&mut self.state);
+        let (fx, fy, tq) = (&g.fx, &g.fy, &g.torque);
+        let radius = &self.discs.radius;
+        let kick = &self.kick;
+        let (ref_x, ref_y) = self.list.reference_positions();
+        let measure = pack && ref_x.len() == n;
+        // Per chunk: (largest displacement², energy drag dissipated).
+        let mut moved = [(0.0, 0.0); 64];
+        let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
+        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r, _| {
+            // SAFETY: chunks are disjoint ranges of 0..n.
+            let ((x, y, th), (vx, vy, w)) = unsafe { (position.range(r.clone()), velocity.range(r.clone())) };
+            // Every slice cut to the chunk, indexed by k < len: no bounds checks.
+            let len = r.len();
+            let (fx, fy, tq) = (&fx[r.clone()][..len], &fy[r.clone()][..len], &tq[r.clone()][..len]);
+            let (hm, db) = (
+                &kick.half_dt_over_mass[r.clone()][..len],
+                &kick.drag_before[r.clone()][..len],
+            );
+            let (hi, rb) = (
+                &kick.half_dt_over_inertia[r.clone()][..len],
+                &kick.rot_drag_before[r.clone()][..len],
+            );
+            let (x, y, th, vx, vy, w) = (
+                &mut x[..len],
+                &mut y[..len],
+                &mut th[..len],
+                &mut vx[..len],
+                &mut vy[..len],
+                &mut w[..len],
+            );
+            for k in 0..len {
+                vx[k] = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
+                vy[k] = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
+                w[k] = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
+                x[k] += dt * vx[k];
+                y[k] += dt * vy[k];
+                th[k] += dt * w[k];
+            }
+            let drag_work = if DRAG && WORK {
+                let (ddt, rdt) = (&kick.drag_dt[r.clone()][..len], &kick.rot_drag_dt[r.clone()][..len]);
+                drag_work_lanes(vx, vy, w, ddt, rdt)
+            } else {
+                0.0
+            };
+            if pack {
+                // SAFETY: as above (grain i is disc i here).
+                let state = unsafe { sstate.range(r.clone()) };
+                let (state, radius) = (&mut state[..len], &radius[r.clone()][..len]);
+                pack_states(state, (x, y), (vx, vy, w), radius);
+            }
+            let displacement = if measure {
+                max_displacement_squared(x, y, &ref_x[r.clone()], &ref_y[r])
+            } else {
+                f64::INFINITY
+            };
+            (displacement, drag_work)
+        });
+        moved.iter().fold((0.0, 0.0), |(m, d), &(a, b)| (f64::max(m, a), d + b))
+    }
+
+    /// The packed disc state from the grains' current state (derived for rods).
+    pub(super) fn refresh_state(&mut self) {
+        if self.rod_path {
+            self.derive_discs();
+        } else {
+            let g = &self.grains;
+            pack_states(
+                &mut self.state,
+                (&g.x, &g.y),
+                (&g.vx, &g.vy, &g.omega),
+                &self.discs.radius,
+            );
+        }
+    }
+
+    /// Disc states from grain states: x_k = X + b_k·u, v_k = V + ω × (b_k·u).
+    /// Returns the largest squared displacement of a disc since the list's
+    /// build (infinite before the first build).
+    pub(crate) fn derive_discs(&mut self) -> f64 {
+        let g = &self.grains;
+        let d = &mut self.discs;
+        let n = g.len();
+        let (sx, sy, sstate) = (
+            Shared::new(&mut d.x),
+            Shared::new(&mut d.y),
+            Shared::new(&mut self.state),
+        );
+        let (offset, radius) = (&d.offset, &d.radius);
+        let (ref_x, ref_y) = self.list.reference_positions();
+        let measure = ref_x.len() == d.radius.len();
+        let mut moved = [0.0; 64];
+        let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
+        for_each_share(&mut self.grain_shares, n, chunk, &mut moved, |r, _| {
+            let discs = g.first_disc[r.start] as usize..g.first_disc[r.end] as usize;
+            let base = discs.start;
+            // SAFETY: grain chunks own disjoint, contiguous disc ranges.
+            let (x, y, state) = unsafe {
+                (
+                    sx.range(discs.clone()),
+                    sy.range(discs.clone()),
+                    sstate.range(discs.clone()),
+                )
+            };
+            for gi in r {
+                let (s, c) = g.theta[gi].sin_cos();
+                for k in g.discs_of(gi) {
+                    let b = offset[k];
+                    let (bx, by) = (b * c, b * s);
+                    let l = k - base;
+                    x[l] = g.x[gi] + bx;
+                    y[l] = g.y[gi] + by;
+                    state[l] = DiscState {
+                        x: x[l],
+                        y: y[l],
+                        vx: g.vx[gi] - g.omega[gi] * by,
+                        vy: g.vy[gi] + g.omega[gi] * bx,
+                        omega: g.omega[gi],
+                        radius: radius[k],
+                    };
+                }
+            }
+            if measure {
+                max_displacement_squared(x, y, &ref_x[discs.clone()], &ref_y[discs])
+            } else {
+                f64::INFINITY
+            }
+        });
+        moved.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Evaluates all forces at the current state; with KICK also applies
+    /// the second kick. Returns kinetic energy and overlap checks.
+    pub(super) fn forces_impl<
+        L: ElasticLaw,
+        const FRICTION: bool,
+        const DRAG: bool,
+        const KICK: bool,
+        const WORK: bool,
+    >(
+        &mut self,
+        step: ContactStep<L>,
+    ) -> GrainTotals {
+        if self.list.builds == 0 {
+            self.rebuild_list(FRICTION);
+        }
+        if !self.rod_path {
+            return self.pairs_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(step);
+        }
+        let n_discs = self.state.len();
+        let state = &self.state[..];
+        let sums = (
+            Shared::new(&mut self.list.xi_next),
+            Shared::new(&mut self.pending),
+            Shared::new(&mut self.force_scratch),
+        );
+        let list = &self.list;
+        for_each_share(
+            &mut self.disc_shares,
+            n_discs,
+            DISCS_PER_BLOCK,
+            &mut self.pair_checks,
+            |discs, share| pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, discs, share),
+        );
+        if FRICTION {
+            self.list.advance_springs();
+        }
+        let pair_check = self
+            .pair_checks
+            .iter()
+            .fold(ContactTotals::default(), |a, b| a.merge(*b));
+        self.gather_discs::<L, FRICTION, WORK>(step);
+        let mut totals = self.reduce_and_kick::<DRAG, KICK, WORK>();
+        totals.check = totals.check.merge(pair_check);
+        totals
+    }
+
+    /// Single-disc grains, one pass: per block of discs its pairs (see
+    /// [`pair_block`]), then, every pair of the block's discs being summed
+    /// (pairs (i, j > i) are taken by i's block, and those from an earlier
+    /// share come first), its walls, gravity and second kick. One pass
+    /// instead of two: a team pass and its wait fewer per step, and the
+    /// block's sums still in cache.
+    pub(super) fn pairs_and_kick_single<
+        L: ElasticLaw,
+        const FRICTION: bool,
+        const DRAG: bool,
+        const KICK: bool,
+        const WORK: bool,
+    >(
+        &mut self,
+        step: ContactStep<L>,
+    ) -> GrainTotals {
+        let [gx, gy] = self.settings.gravity;
+        let state = &self.state[..];
+        let walls = (&self.walls[..], &self.near_walls[..], state);
+        let sums = (
+            Shared::new(&mut self.list.xi_next),
+            Shared::new(&mut self.pending),
+            Shared::new(&mut self.force_scratch),
+        );
+        let list = &self.list;
+        let g = &mut self.grains;
+        let n = g.len();
+        let force = SharedTriple::new(&mut g.fx, &mut g.fy, &mut g.torque);
+        let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
+        let swall = Shared::new(&mut self.wall_xi);
+        let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
+        let kick = &self.kick;
+        let spending = &sums.1;
+        for_each_share(
+            &mut self.grain_shares,
+            n,
+            GRAIN_CHUNK,
+            &mut self.block_totals,
+            |r, share| {
+                let pair_check = pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, r.clone(), share);
+                // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here),
+                // and the block pass's sums are no longer borrowed.
+                let ((fx, fy, tq), (vx, vy, w), wall_xi, pending) = unsafe {
+                    (
+                        force.range(r.clone()),
+                        velocity.range(r.clone()),
+                        swall.range(r.clone()),
+                        spending.range(r.clone()),
+                    )
+                };
+                let mut t = GrainTotals {
+                    check: disc_forces::<L, FRICTION, WORK>(
+                        &step,
+                        walls,
+                        (r.clone(), pending),
+                        wall_xi,
+                        (&mut *fx, &mut *fy, &mut *tq),
+                    ),
+                    ..GrainTotals::default()
+                };
+                let len = r.len();
+                let (mass, inertia, reach) = (
+                    &mass[r.clone()][..len],
+                    &inertia[r.clone()][..len],
+                    &reach[r.clone()][..len],
+                );
+                let (fx, fy, tq, vx, vy, w) = (
+                    &mut fx[..len],
+                    &mut fy[..len],
+                    &tq[..len],
+                    &mut vx[..len],
+                    &mut vy[..len],
+                    &mut w[..len],
+                );
+                let (hm, da) = (
+                    &kick.half_dt_over_mass[r.clone()][..len],
+                    &kick.drag_after[r.clone()][..len],
+                );
+                let (hi, ra) = (
+                    &kick.half_dt_over_inertia[r.clone()][..len],
+                    &kick.rot_drag_after[r][..len],
+                );
+                // Gravity and the second kick (a vectorized loop), then the
+                // kinetic sums.
+                for k in 0..len {
+                    fx[k] += mass[k] * gx;
+                    fy[k] += mass[k] * gy;
+                    if KICK {
+                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], hm[k], da[k]);
+                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm[k], da[k]);
+                        w[k] = second_kick::<DRAG>(w[k], tq[k], hi[k], ra[k]);
+                    }
+                }
+                if KICK {
+                    t.add_kinetic(kinetic_sums((mass, inertia, reach), (vx, vy, w)));
+                }
+                (pair_check, t)
+            },
+        );
+        if FRICTION {
+            self.list.advance_springs();
+        }
+        // The checks and sums in block order, as two passes summed them.
+        let blocks = &self.block_totals;
+        let pair_check = blocks.iter().fold(ContactTotals::default(), |a, b| a.merge(b.0));
+        let mut totals = blocks.iter().fold(GrainTotals::default(), |a, b| a.merge(b.1));
+        totals.check = totals.check.merge(pair_check);
+        totals
+    }
+
+    /// Rods: per-disc pair sums (pending from the force pass) and walls into the disc force arrays.
+    pub(super) fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, step: ContactStep<L>) {
+        let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
+        let d = &mut self.discs;
+        let n = d.radius.len();
+        let force = SharedTriple::new(&mut d.fx, &mut d.fy, &mut d.torque);
+        let swall = Shared::new(&mut self.wall_xi);
+        let spending = Shared::new(&mut self.pending);
+        for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r, _| {
+            // SAFETY: chunks are disjoint ranges of 0..n discs.
+            let ((fx, fy, tq), wall_xi, pending) = unsafe {
+                (
+                    force.range(r.clone()),
+                    swall.range(r.clone()),
+                    spending.range(r.clone()),
+                )
+            };
+            disc_forces::<L, FRICTION, WORK>(&step, walls, (r, pending), wall_xi, (fx, fy, tq))
+        });
+    }
+
+    /// Rod path: F = Σ F_k + M·g, T = Σ (τ_k + b_k·u × F_k), then the second kick.
+    pub(super) fn reduce_and_kick<const DRAG: bool, const KICK: bool, const WORK: bool>(&mut self) -> GrainTotals {
+        let [gx, gy] = self.settings.gravity;
+        let d = &self.discs;
+        let g = &mut self.grains;
+        let n = g.len();
+        let force = SharedTriple::new(&mut g.fx, &mut g.fy, &mut g.torque);
+        let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
+        let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
+        let kick = &self.kick;
+        for_each_share(
+            &mut self.grain_shares,
+            n,
+            GRAIN_CHUNK,
+            &mut self.grain_totals,
+            |r, _| {
+                // SAFETY: chunks are disjoint ranges of 0..n grains.
+                let ((fx, fy, tq), (vx, vy, w)) = unsafe { (force.range(r.clone()), velocity.range(r.clone())) };
+                let mut t = GrainTotals::default();
+                for (k, gi) in r.clone().enumerate() {
+                    let (s, c) = theta[gi].sin_cos();
+                    let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
+                    for disc in first[gi] as usize..first[gi + 1] as usize {
+                        let b = d.offset[disc];
+                        let (bx, by) = (b * c, b * s);
+                        sx += d.fx[disc];
+                        sy += d.fy[disc];
+                        st += d.torque[disc] + (bx * d.fy[disc] - by * d.fx[disc]);
+                    }
+                    fx[k] = sx + mass[gi] * gx;
+                    fy[k] = sy + mass[gi] * gy;
+                    tq[k] = st;
+                    if KICK {
+                        let (hm, da) = (kick.half_dt_over_mass[gi], kick.drag_after[gi]);
+                        let (hi, ra) = (kick.half_dt_over_inertia[gi], kick.rot_drag_after[gi]);
+                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], hm, da);
+                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm, da);
+                        w[k] = second_kick::<DRAG>(w[k], tq[k], hi, ra);
+                    }
+                }
+                if KICK {
+                    let body = (&mass[r.clone()], &inertia[r.clone()], &reach[r.clone()]);
+                    t.add_kinetic(kinetic_sums(body, (vx, vy, w)));
+                }
+                t
+            },
+        );
+        let mut totals = self
+            .grain_totals
+            .iter()
+            .fold(GrainTotals::default(), |a, b| a.merge(*b));
+        for c in &self.disc_checks {
+            totals.check = totals.check.merge(*c);
+        }
+        totals
+    }
+}
+
+/// The pair pass of block `discs` of thread share `share` (first block of a
+/// later share: the pairs reaching into the share from an earlier one
+/// first, see [`boundary_pass`]): forces summed into `pending`, new springs
+/// into the list's second buffer. `sums` are (new springs, per-disc sums,
+/// per-thread force scratch).
+#[inline(always)]
+fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+    step: &ContactStep<L>,
+    (state, list): (&[DiscState], &NeighbourList),
+    (sxi_next, spending, sscratch): &(Shared<f64>, Shared<PendingSum>, Shared<ForceScratch>),
+    discs: Range<usize>,
+    share: &Share,
+) -> ContactTotals {
+    let (k, share) = (share.index, share.items.clone());
+    let pairs = list.pairs_of(discs.clone());
+    // SAFETY: the blocks of a share run in order on one thread, each taking
+    // the sums from its first disc to the share's end (so two live ranges
+    // never overlap); shares, the blocks' pair ranges and the threads'
+    // scratch are disjoint.
+    let pending = unsafe { spending.range(discs.start..share.end) };
+    let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
+    if k > 0 && discs.start == share.start {
+        boundary_pass::<L, FRICTION>(step, state, list, share, scratch, pending);
+    }
+    let xi_next = unsafe { sxi_next.range(pairs.clone()) };
+    let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
+    block_pass::<L, FRICTION, WORK>(step, state, pairs, (discs.start, pending), &mut scratch.batch)
+}
+
+/// The packed states of a chunk of discs from the arrays of their grains
+/// (grain i is disc i). A plain loop over the discs is vectorized into
+/// scatter stores, one per field, which took half the time of the
+/// kick-drift pass; with AVX2, four discs are transposed in registers and
+/// each disc's state is written as two stores.
+#[inline(always)]
+fn pack_states(
+    state: &mut [DiscState],
+    (x, y): (&[f64], &[f64]),
+    (vx, vy, w): (&[f64], &[f64], &[f64]),
+    radius: &[f64],
+) {
+    let len = state.len();
+    let (x, y, vx, vy, w, radius) = (&x[..len], &y[..len], &vx[..len], &vy[..len], &w[..len], &radius[..len]);
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    let start = {
+        let whole = len - len % 4;
+        for k in (0..whole).step_by(4) {
+            // SAFETY: k + 4 ≤ len for every slice (all cut to len above).
+            unsafe {
+                pack_four_avx2(
+                    &mut state[k..k + 4],
+                    [&x[k..], &y[k..], &vx[k..], &vy[k..], &w[k..], &radius[k..]],
+                )
+            };
+        }
+        whole
+    };
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    let start = 0;
+    for k in start..len {
+        state[k] = DiscState {
+            x: x[k],
+            y: y[k],
+            vx: vx[k],
+            vy: vy[k],
+            omega: w[k],
+            radius: radius[k],
+        };
+    }
+}
+
+/// Four disc states from four values of each field (x, y, vx, vy, ω, r):
+/// (x, y, vx, vy) of each disc as one 32-byte store, (ω, r) as one 16-byte
+/// store. Each field slice holds at least four values.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+unsafe fn pack_four_avx2(states: &mut [DiscState], fields: [&[f64]; 6]) {
+    use std::arch::x86_64::*;
+    debug_assert!(states.len() == 4 && fields.iter().all(|f| f.len() >= 4));
+    // SAFETY: four values are read from each field and four states written;
+    // a DiscState is 64-byte aligned, so the stores below are aligned.
+    unsafe {
+        let [x, y, vx, vy, w, r] = fields.map(|f| _mm256_loadu_pd(f.as_ptr()));
+        let (xy02, xy13) = (_mm256_unpacklo_pd(x, y), _mm256_unpackhi_pd(x, y));
+        let (v02, v13) = (_mm256_unpacklo_pd(vx, vy), _mm256_unpackhi_pd(vx, vy));
+        let (wr02, wr13) = (_mm256_unpacklo_pd(w, r), _mm256_unpackhi_pd(w, r));
+        let p = states.as_mut_ptr() as *mut f64;
+        let stride = std::mem::size_of::<DiscState>() / std::mem::size_of::<f64>();
+        let head = [
+            _mm256_permute2f128_pd(xy02, v02, 0x20),
+            _mm256_permute2f128_pd(xy13, v13, 0x20),
+            _mm256_permute2f128_pd(xy02, v02, 0x31),
+            _mm256_permute2f128_pd(xy13, v13, 0x31),
+        ];
+        let tail = [
+            _mm256_castpd256_pd128(wr02),
+            _mm256_castpd256_pd128(wr13),
+            _mm256_extractf128_pd(wr02, 1),
+            _mm256_extractf128_pd(wr13, 1),
+        ];
+        for l in 0..4 {
+            _mm256_store_pd(p.add(l * stride), head[l]);
+            _mm_store_pd(p.add(l * stride + 4), tail[l]);
+        }
+    }
+}
+
+/// Σ α_g·|V½|²·dt + α_g,r·ω½²·dt over a chunk of grains at their half-step
+/// velocities: the energy drag dissipates in the step. Summed in
+/// [`DRAG_LANES`] lanes (grain k into lane k mod DRAG_LANES), the lanes then
+/// added in order: independent sums the vector unit adds at once, in a
+/// fixed order.
+#[inline(always)]
+fn drag_work_lanes(vx: &[f64], vy: &[f64], w: &[f64], drag_dt: &[f64], rot_drag_dt: &[f64]) -> f64 {
+    let mut lanes = [0.0; DRAG_LANES];
+    let add = |lane: &mut f64, (vx, vy, w, a, ar): (f64, f64, f64, f64, f64)| {
+        *lane += a * (vx * vx + vy * vy) + ar * w * w;
+    };
+    let whole = vx.len() - vx.len() % DRAG_LANES;
+    let (vxc, vyc, wc) = (
+        vx.chunks_exact(DRAG_LANES),
+        vy.chunks_exact(DRAG_LANES),
+        w.chunks_exact(DRAG_LANES),
+    );
+    let (ac, arc) = (drag_dt.chunks_exact(DRAG_LANES), rot_drag_dt.chunks_exact(DRAG_LANES));
+    for ((((vx, vy), w), a), ar) in vxc.zip(vyc).zip(wc).zip(ac).zip(arc) {
+        for l in 0..DRAG_LANES {
+            add(&mut lanes[l], (vx[l], vy[l], w[l], a[l], ar[l]));
+        }
+    }
+    for k in whole..vx.len() {
+        add(&mut lanes[k - whole], (vx[k], vy[k], w[k], drag_dt[k], rot_drag_dt[k]));
+    }
+    lanes.iter().fold(0.0, |s, l| s + l)
+}
+
+/// Σ ½·M·|V|², Σ ½·J·ω², max |V|² and max (|ω|·reach)² over grains
+/// (M, J, reach) at velocities (vx, vy, ω), summed in grain order. (Four
+/// lane-wise sums were tried: no faster, measured, and other bits.)
+#[inline(always)]
+pub(super) fn kinetic_sums(
+    (mass, inertia, reach): (&[f64], &[f64], &[f64]),
+    (vx, vy, w): (&[f64], &[f64], &[f64]),
+) -> [f64; 4] {
+    let len = vx.len();
+    let (mass, inertia, reach, vy, w) = (&mass[..len], &inertia[..len], &reach[..len], &vy[..len], &w[..len]);
+    let (mut kt, mut kr, mut v2max, mut spin2max) = (0.0, 0.0, 0.0f64, 0.0f64);
+    for k in 0..len {
+        let v2 = vx[k] * vx[k] + vy[k] * vy[k];
+        kt += 0.5 * mass[k] * v2;
+        kr += 0.5 * inertia[k] * w[k] * w[k];
+        v2max = v2max.max(v2);
+        spin2max = spin2max.max(w[k] * w[k] * reach[k] * reach[k]);
+    }
+    [kt, kr, v2max, spin2max]
+}
+
+// The aligned 32- and 16-byte stores of `pack_four_avx2` need it.
+const _: () = assert!(std::mem::align_of::<DiscState>() >= 32 && std::mem::size_of::<DiscState>().is_multiple_of(32));
+
+/// Lanes of [`drag_work_lanes`].
+const DRAG_LANES: usize = 16;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The packed states equal the fields they come from, for chunk lengths
+    /// with and without a tail of fewer than four discs (the AVX2 path packs
+    /// groups of four, the plain loop the rest), and the disc after the chunk
+    /// is untouched.
+    #[test]
+    pub(super) fn packed_states_hold_each_discs_own_fields() {
+        for len in [0, 1, 3, 4, 5, 8, 11, 128] {
+            let field = |f: usize| (0..len).map(|k| (10 * k + f) as f64 + 0.25).collect::<Vec<_>>();
+            let (x, y, vx, vy, w, r) = (field(0), field(1), field(2), field(3), field(4), field(5));
+            let marker = DiscState {
+                x: -1.0,
+                y: -1.0,
+                vx: -1.0,
+                vy: -1.0,
+                omega: -1.0,
+                radius: -1.0,
+            };
+            let mut state = vec![marker; len + 1];
+            pack_states(&mut state[..len], (&x, &y), (&vx, &vy, &w), &r);
+            for k in 0..len {
+                let expected = DiscState {
+                    x: x[k],
+                    y: y[k],
+                    vx: vx[k],
+                    vy: vy[k],
+                    omega: w[k],
+                    radius: r[k],
+                };
+                assert_eq!(state[k], expected, "disc {k} of {len}");
+            }
+            assert_eq!(state[len], marker, "the disc after the chunk of {len}");
+        }
+    }
+}
