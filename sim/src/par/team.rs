@@ -188,7 +188,16 @@ impl Team {
             None
         };
         let Some(_guard) = guard else {
-            all.for_each(run);
+            // Alone on the caller, panics deferred as the team defers them.
+            let mut panicked = None;
+            for c in all {
+                if let Err(p) = catch_unwind(AssertUnwindSafe(|| run(c))) {
+                    panicked.get_or_insert(p);
+                }
+            }
+            if let Some(p) = panicked {
+                resume_unwind(p);
+            }
             return;
         };
         // SAFETY: the same fat pointer with its lifetime erased: helpers
