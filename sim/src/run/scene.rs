@@ -297,8 +297,8 @@ pub struct RecordSettings {
     /// Compress the floating-point datasets too: 10–30 % smaller files, at
     /// the writer's CPU cost (see README, "Recording").
     pub compress_floats: bool,
-    pub preparation: PreparationRecord,
-    pub collapse: CollapseRecord,
+    pub preparation: PhaseRecordSettings<PreparationDefaults>,
+    pub collapse: PhaseRecordSettings<CollapseDefaults>,
 }
 
 impl Default for RecordSettings {
@@ -308,8 +308,8 @@ impl Default for RecordSettings {
             flush_seconds: 5.0,
             compression: 1,
             compress_floats: false,
-            preparation: PreparationRecord::default(),
-            collapse: CollapseRecord::default(),
+            preparation: PhaseRecordSettings::default(),
+            collapse: PhaseRecordSettings::default(),
         }
     }
 }
@@ -318,15 +318,9 @@ impl RecordSettings {
     /// What `phase` records.
     pub fn phase(&self, collapse: bool) -> PhaseRecord {
         if collapse {
-            PhaseRecord {
-                interval: self.collapse.interval,
-                contacts: self.collapse.contacts,
-            }
+            self.collapse.record()
         } else {
-            PhaseRecord {
-                interval: self.preparation.interval,
-                contacts: self.preparation.contacts,
-            }
+            self.preparation.record()
         }
     }
 }
@@ -339,41 +333,58 @@ pub struct PhaseRecord {
     pub contacts: bool,
 }
 
-/// `[record.preparation]`: a frame every unit of time, no contacts (the
-/// prepared state is always stored whole, as the `prepared` checkpoint).
+/// `[record.preparation]` and `[record.collapse]`: one table, two defaults
+/// ([`RecordDefaults`]). The preparation records a frame every unit of time
+/// without contacts (the prepared state is always stored whole, as the
+/// `prepared` checkpoint); the collapse a frame every 0.1 with its contacts.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct PreparationRecord {
+#[serde(deny_unknown_fields, default, bound = "")]
+pub struct PhaseRecordSettings<P: RecordDefaults> {
     /// Time between frames (time); 0 records only the first and last.
     pub interval: f64,
     /// Record every contact (pairs, forces, overlaps, springs) in each frame.
     pub contacts: bool,
+    #[serde(skip)]
+    phase: std::marker::PhantomData<P>,
 }
 
-impl Default for PreparationRecord {
+/// The defaults of one phase's `[record.…]` table.
+pub trait RecordDefaults: Clone + std::fmt::Debug + PartialEq {
+    const INTERVAL: f64;
+    const CONTACTS: bool;
+}
+
+/// `[record.preparation]`'s defaults: a frame every unit of time, no contacts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreparationDefaults;
+impl RecordDefaults for PreparationDefaults {
+    const INTERVAL: f64 = 1.0;
+    const CONTACTS: bool = false;
+}
+
+/// `[record.collapse]`'s defaults: a frame every 0.1, contacts included.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollapseDefaults;
+impl RecordDefaults for CollapseDefaults {
+    const INTERVAL: f64 = 0.1;
+    const CONTACTS: bool = true;
+}
+
+impl<P: RecordDefaults> Default for PhaseRecordSettings<P> {
     fn default() -> Self {
-        PreparationRecord {
-            interval: 1.0,
-            contacts: false,
+        PhaseRecordSettings {
+            interval: P::INTERVAL,
+            contacts: P::CONTACTS,
+            phase: std::marker::PhantomData,
         }
     }
 }
 
-/// `[record.collapse]`: a frame every 0.1, contacts included.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct CollapseRecord {
-    /// Time between frames (time); 0 records only the first and last.
-    pub interval: f64,
-    /// Record every contact (pairs, forces, overlaps, springs) in each frame.
-    pub contacts: bool,
-}
-
-impl Default for CollapseRecord {
-    fn default() -> Self {
-        CollapseRecord {
-            interval: 0.1,
-            contacts: true,
+impl<P: RecordDefaults> PhaseRecordSettings<P> {
+    fn record(&self) -> PhaseRecord {
+        PhaseRecord {
+            interval: self.interval,
+            contacts: self.contacts,
         }
     }
 }
