@@ -163,7 +163,7 @@ impl Lanes {
     /// 64-byte load each (the six fields, not the padding) and combined into
     /// (dx, dy, dvx, dvy, ω_i, r_i, ω_j, r_j); the eight rows are transposed
     /// in registers (three rounds of eight shuffles) and each field written
-    /// as one store. The plain loop took 9 scalar stores a pair.
+    /// as one store (docs/PERFORMANCE.md, "The gather").
     #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
     #[inline(always)]
     unsafe fn gather_eight_avx512(&mut self, state: &[DiscState], pairs: &[[u32; 2]], k: usize) {
@@ -359,7 +359,7 @@ where
 
 /// `dst` ← `src` (equal lengths, at most a batch) eight values at a time,
 /// inline: `copy_from_slice` of a length unknown at compile time is a call
-/// to `memcpy`, which took 2 % of a step for these few hundred bytes.
+/// to `memcpy`, which costs more than these few hundred bytes.
 #[inline(always)]
 fn copy_lanes(dst: &mut [f64], src: &[f64]) {
     assert!(dst.len() == src.len());

@@ -251,8 +251,7 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
         xi_next,
     } = scratch;
     // Which pairs reach in: a scan of the cross lists of every disc of the
-    // share (a thousand of them in the benchmark, 2-3 µs), once per list
-    // build and share instead of every step.
+    // share, once per list build and share (they change only then).
     let wanted = Some((list.builds, share.clone()));
     if *found_for != wanted {
         found.clear();

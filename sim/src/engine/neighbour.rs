@@ -15,8 +15,8 @@
 
 /// Discs per block of the force pass (and the unit of the threads' shares
 /// of it). Column runs number the grains by position (see
-/// [`crate::engine::numbering`]), so few pairs cross from one block into another.
-/// (64 was no faster at two threads and 3 % slower at one, 2026-12-16.)
+/// [`crate::engine::numbering`]), so few pairs cross from one block into another
+/// (the block size chosen by measurement: docs/PERFORMANCE.md).
 pub const DISCS_PER_BLOCK: usize = 128;
 
 use crate::par::{Shared, for_each_chunk};

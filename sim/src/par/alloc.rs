@@ -8,14 +8,12 @@
 //! one array's end and the next array's start share a 4 KiB page, and the
 //! hardware prefetcher of the last thread's core, streaming to the end of
 //! one array, runs on into the start of the next, which belongs to the
-//! first thread: those lines then cross between the cores every pass. In
-//! the 2000-disc column at two threads the first block of the first share
-//! took 1.3–1.4 µs of kick–drift against 0.45 µs at one thread; with the gap
-//! 0.55 µs, and the step rate rose by about 3 % (docs/PERFORMANCE.md). The
-//! prefetcher stays within a page, so a gap of one page is enough.
+//! first thread: those lines then cross between the cores every pass (the
+//! measurements are in docs/PERFORMANCE.md). The prefetcher stays within a
+//! page, so a gap of one page is enough.
 //!
 //! Install it in a binary with
-//! `#[global_allocator] static ALLOC: sim::alloc::Gapped = sim::alloc::Gapped;`.
+//! `#[global_allocator] static ALLOC: sim::par::alloc::Gapped = sim::par::alloc::Gapped;`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 

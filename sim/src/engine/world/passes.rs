@@ -413,10 +413,9 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 }
 
 /// The packed states of a chunk of discs from the arrays of their grains
-/// (grain i is disc i). A plain loop over the discs is vectorized into
-/// scatter stores, one per field, which took half the time of the
-/// kick-drift pass; with AVX2, four discs are transposed in registers and
-/// each disc's state is written as two stores.
+/// (grain i is disc i): with AVX2, four discs are transposed in registers and
+/// each disc's state is written as two stores, not one scatter store per
+/// field (docs/PERFORMANCE.md, "Disc states packed four at a time").
 #[inline(always)]
 fn pack_states(
     state: &mut [DiscState],
@@ -520,8 +519,8 @@ fn drag_work_lanes(vx: &[f64], vy: &[f64], w: &[f64], drag_dt: &[f64], rot_drag_
 }
 
 /// Σ ½·M·|V|², Σ ½·J·ω², max |V|² and max (|ω|·reach)² over grains
-/// (M, J, reach) at velocities (vx, vy, ω), summed in grain order. (Four
-/// lane-wise sums were tried: no faster, measured, and other bits.)
+/// (M, J, reach) at velocities (vx, vy, ω), summed in grain order (the
+/// order the bits of the kinetic energy depend on).
 #[inline(always)]
 pub(super) fn kinetic_sums(
     (mass, inertia, reach): (&[f64], &[f64], &[f64]),
