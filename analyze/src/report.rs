@@ -485,15 +485,23 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         left_out.len()
     );
     let mut md = format!("# Column collapse: report of `{}`\n\n", dir.display());
+    let distinct = |value: fn(&RunRow) -> f64| {
+        let mut v: Vec<String> = runs.iter().map(|r| format!("{}", value(r))).collect();
+        v.sort();
+        v.dedup();
+        v.join(", ")
+    };
     md += &format!(
-        "{} completed runs measured{}. Lengths in the simulation's unit (mean diameter 0.6), times in \
-         its unit (g = 9.81). Made by `analyze report {}`.\n\n",
+        "{} completed runs measured{}. Lengths in the simulation's unit (grains of mean diameter {}), \
+         times in its unit (g = {}). Made by `analyze report {}`.\n\n",
         runs.len(),
         if left_out.is_empty() {
             String::new()
         } else {
             format!(", {} left out (listed at the end)", left_out.len())
         },
+        distinct(|r| r.scene.material.diameter_mean),
+        distinct(|r| r.scene.material.gravity),
         dir.display()
     );
 
