@@ -10,9 +10,41 @@
 //! time, give the same bits. The vector unit is the widest the build
 //! targets (`target-cpu`).
 
-use crate::engine::forces::{ContactTotals, DiscState};
 use crate::model::contact::law::ElasticLaw;
-use crate::model::contact::{Approach, ContactStep};
+use crate::model::contact::{Approach, ContactStep, Dissipation};
+
+/// The state of one disc as the pair loop reads it, packed so that a
+/// neighbour's data is one cache line: position, velocity (v½ during a
+/// step), angular velocity (its grain's ω) and radius.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct DiscState {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub omega: f64,
+    pub radius: f64,
+}
+
+/// What a pass over contacts found: whether some overlap reached the law's
+/// limit (the failing contact is looked up afterwards, off the hot path),
+/// and the energy its contacts dissipated (when WORK is on).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactTotals {
+    pub exceeded: bool,
+    pub work: Dissipation,
+}
+
+impl ContactTotals {
+    #[inline(always)]
+    pub fn merge(self, other: Self) -> Self {
+        ContactTotals {
+            exceeded: self.exceeded | other.exceeded,
+            work: self.work.merge(other.work),
+        }
+    }
+}
 
 /// Pairs per batch.
 pub const BATCH: usize = 64;

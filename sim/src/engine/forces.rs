@@ -6,43 +6,11 @@
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
 use crate::engine::batch::{BatchScratch, for_each_batch};
+pub use crate::engine::batch::{ContactTotals, DiscState};
 use crate::engine::neighbour::NeighbourList;
 use crate::model::contact::law::ElasticLaw;
-use crate::model::contact::{Approach, ContactStep, Dissipation, tangential};
+use crate::model::contact::{Approach, ContactStep, tangential};
 use crate::model::walls::{MAX_WALLS, Wall};
-
-/// The state of one disc as the pair loop reads it, packed so that a
-/// neighbour's data is one cache line: position, velocity (v½ during a
-/// step), angular velocity (its grain's ω) and radius.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C, align(64))]
-pub struct DiscState {
-    pub x: f64,
-    pub y: f64,
-    pub vx: f64,
-    pub vy: f64,
-    pub omega: f64,
-    pub radius: f64,
-}
-
-/// What a pass over contacts found: whether some overlap reached the law's
-/// limit (the failing contact is looked up afterwards, off the hot path),
-/// and the energy its contacts dissipated (when WORK is on).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactTotals {
-    pub exceeded: bool,
-    pub work: Dissipation,
-}
-
-impl ContactTotals {
-    #[inline(always)]
-    pub fn merge(self, other: Self) -> Self {
-        ContactTotals {
-            exceeded: self.exceeded | other.exceeded,
-            work: self.work.merge(other.work),
-        }
-    }
-}
 
 /// Pair forces on a disc summed in list order while the force pass runs
 /// (scratch of that pass: all zero between steps, as the gather takes them).
