@@ -8,6 +8,7 @@
 pub mod alloc;
 pub mod team;
 
+use std::marker::PhantomData;
 use std::ops::Range;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,30 +17,34 @@ use std::time::Duration;
 use crate::par::team::{MAX_THREADS, Team};
 
 /// A mutable slice shared between the chunks of one pass, each chunk
-/// touching only its own disjoint range.
-pub struct Shared<T> {
+/// touching only its own disjoint range. It borrows the slice mutably for
+/// `'a`, so the slice outlives every range taken from it and nothing else
+/// reaches the slice meanwhile.
+pub struct Shared<'a, T> {
     ptr: *mut T,
     len: usize,
+    slice: PhantomData<&'a mut [T]>,
 }
 
 // SAFETY: `Shared` is only handed to `for_each_chunk`, whose chunks cover
 // disjoint index ranges, so no element is reached by two threads.
-unsafe impl<T: Send> Send for Shared<T> {}
-unsafe impl<T: Send> Sync for Shared<T> {}
+unsafe impl<T: Send> Send for Shared<'_, T> {}
+unsafe impl<T: Send> Sync for Shared<'_, T> {}
 
-impl<T> Shared<T> {
-    pub fn new(slice: &mut [T]) -> Self {
+impl<'a, T> Shared<'a, T> {
+    pub fn new(slice: &'a mut [T]) -> Self {
         Shared {
             ptr: slice.as_mut_ptr(),
             len: slice.len(),
+            slice: PhantomData,
         }
     }
 
     /// The sub-slice `range`.
     ///
     /// # Safety
-    /// No two live sub-slices may overlap, and the original slice must
-    /// outlive the pass: callers take ranges of their own chunk only.
+    /// No two live sub-slices may overlap: callers take ranges of their own
+    /// chunk only.
     #[allow(clippy::mut_from_ref)]
     #[inline(always)]
     pub unsafe fn range(&self, range: Range<usize>) -> &mut [T] {
@@ -51,10 +56,10 @@ impl<T> Shared<T> {
 
 /// Three arrays of a pass shared alike (x, y and θ; a force's x, y and
 /// torque; …): [`Shared`] three times, cut to the same range at once.
-pub struct SharedTriple<T>(Shared<T>, Shared<T>, Shared<T>);
+pub struct SharedTriple<'a, T>(Shared<'a, T>, Shared<'a, T>, Shared<'a, T>);
 
-impl<T> SharedTriple<T> {
-    pub fn new(a: &mut [T], b: &mut [T], c: &mut [T]) -> Self {
+impl<'a, T> SharedTriple<'a, T> {
+    pub fn new(a: &'a mut [T], b: &'a mut [T], c: &'a mut [T]) -> Self {
         SharedTriple(Shared::new(a), Shared::new(b), Shared::new(c))
     }
 

@@ -154,6 +154,10 @@ pub struct World {
     /// The kicks' coefficients, as arrays (see [`KickArrays`]).
     kick: KickArrays,
     pub(crate) list: NeighbourList,
+    /// The new tangential spring of each listed pair, written by the force
+    /// pass while it reads the list's springs (length; see
+    /// [`NeighbourList::advance_springs`]).
+    next_springs: Vec<f64>,
     /// Each thread's scratch of the force pass: its batch lanes and the
     /// pairs reaching into its share.
     force_scratch: Vec<ForceScratch>,
@@ -196,6 +200,7 @@ impl World {
         let mut world = World {
             kick: KickArrays::default(),
             list: NeighbourList::new(settings.skin),
+            next_springs: Vec::new(),
             force_scratch: vec![ForceScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
             state: vec![DiscState::default(); n_discs],
             pending: vec![PendingSum::default(); n_discs],
@@ -464,6 +469,8 @@ impl World {
             keep_history,
             if self.alone.is_set() { 1 } else { self.settings.threads },
         );
+        self.next_springs.clear();
+        self.next_springs.resize(self.list.pairs.len(), 0.0);
         near_walls(
             &self.walls,
             x,

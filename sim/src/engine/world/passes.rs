@@ -169,7 +169,7 @@ impl World {
         let n_discs = self.state.len();
         let state = &self.state[..];
         let sums = (
-            Shared::new(&mut self.list.xi_next),
+            Shared::new(&mut self.next_springs),
             Shared::new(&mut self.pending),
             Shared::new(&mut self.force_scratch),
         );
@@ -182,7 +182,7 @@ impl World {
             |discs, share| pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, discs, share),
         );
         if FRICTION {
-            self.list.advance_springs();
+            self.list.advance_springs(&mut self.next_springs);
         }
         let pair_check = self
             .pair_checks
@@ -214,7 +214,7 @@ impl World {
         let state = &self.state[..];
         let walls = (&self.walls[..], &self.near_walls[..], state);
         let sums = (
-            Shared::new(&mut self.list.xi_next),
+            Shared::new(&mut self.next_springs),
             Shared::new(&mut self.pending),
             Shared::new(&mut self.force_scratch),
         );
@@ -294,7 +294,7 @@ impl World {
             },
         );
         if FRICTION {
-            self.list.advance_springs();
+            self.list.advance_springs(&mut self.next_springs);
         }
         // The checks and sums in block order, as two passes summed them.
         let blocks = &self.block_totals;
@@ -392,7 +392,7 @@ impl World {
 fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     step: &ContactStep<L>,
     (state, list): (&[DiscState], &NeighbourList),
-    (sxi_next, spending, sscratch): &(Shared<f64>, Shared<PendingSum>, Shared<ForceScratch>),
+    (sxi_next, spending, sscratch): &(Shared<'_, f64>, Shared<'_, PendingSum>, Shared<'_, ForceScratch>),
     discs: Range<usize>,
     share: &Share,
 ) -> ContactTotals {
