@@ -1,0 +1,244 @@
+//! The physical settings of a scene: material, contact law, column,
+//! integration, phase limits and rest criterion (MODEL.md §1, §3, §5).
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::rest::{Criterion, CriterionKind};
+use crate::model::contact::ContactParams;
+use crate::model::contact::law::{Law, LawConstants, LawKind};
+
+/// Grain material and surrounding medium (MODEL.md §1).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Material {
+    /// g, along −y (length/time²).
+    pub gravity: f64,
+    /// ρ; disc masses are those of spheres, (4/3)·π·r³·ρ.
+    pub density: f64,
+    /// Disc diameters: normal(mean, sd), redrawn until inside [min, max] (length).
+    pub diameter_mean: f64,
+    pub diameter_sd: f64,
+    pub diameter_min: f64,
+    pub diameter_max: f64,
+    /// α, translational drag per disc (force per unit speed).
+    pub drag: f64,
+    /// α_r, rotational drag per disc (torque per unit angular speed); α by default.
+    pub rotational_drag: Option<f64>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            gravity: 9.81,
+            density: 8.0,
+            diameter_mean: 0.6,
+            diameter_sd: 0.1,
+            diameter_min: 0.5,
+            diameter_max: 0.7,
+            drag: 1.0,
+            rotational_drag: None,
+        }
+    }
+}
+
+/// How κ_n is derived when not given.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum StiffnessConvention {
+    /// κ_n = 36·2^(2/3)·ε/σ², the curvature of the WCA potential at contact.
+    Curvature,
+    /// κ_n = 6·2^(2/3)·ε/σ², the value printed in the study.
+    Printed,
+}
+
+/// The contact law and its constants (MODEL.md §1, §3).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactSettings {
+    /// `wca` (the study's), `linear` or `hertz`.
+    pub law: LawKind,
+    /// ε, strength of the WCA interaction (energy).
+    pub epsilon: f64,
+    /// σ, length scale of the WCA interaction (length).
+    pub sigma: f64,
+    /// β_n, normal viscous coefficient (force per unit speed).
+    pub normal_damping: f64,
+    /// μ, Coulomb friction, grain–grain and grain–wall.
+    pub friction: f64,
+    /// κ_n of the `linear` law (force/length); from the convention when absent.
+    pub normal_stiffness: Option<f64>,
+    pub stiffness_convention: StiffnessConvention,
+    /// κ_t (force/length); κ_n when absent.
+    pub tangential_stiffness: Option<f64>,
+    /// k_h of the `hertz` law (force/length^(3/2)); κ_n/√σ when absent, so
+    /// that it matches `linear` at δ = σ.
+    pub hertz_stiffness: Option<f64>,
+    /// Clamp the normal force at zero instead of letting damping pull.
+    pub clamp_attractive: bool,
+}
+
+impl Default for ContactSettings {
+    fn default() -> Self {
+        ContactSettings {
+            law: LawKind::Wca,
+            epsilon: 1.0,
+            sigma: 0.1,
+            normal_damping: 0.5,
+            friction: 0.5,
+            normal_stiffness: None,
+            stiffness_convention: StiffnessConvention::Curvature,
+            tangential_stiffness: None,
+            hertz_stiffness: None,
+            clamp_attractive: false,
+        }
+    }
+}
+
+impl ContactSettings {
+    /// κ_n as set, or from the convention.
+    pub fn normal_stiffness(&self) -> f64 {
+        self.normal_stiffness.unwrap_or_else(|| {
+            let factor = match self.stiffness_convention {
+                StiffnessConvention::Curvature => 36.0,
+                StiffnessConvention::Printed => 6.0,
+            };
+            factor * 2f64.powf(2.0 / 3.0) * self.epsilon / (self.sigma * self.sigma)
+        })
+    }
+
+    pub fn law(&self) -> Law {
+        self.law.with_constants(&LawConstants {
+            epsilon: self.epsilon,
+            sigma: self.sigma,
+            normal_stiffness: self.normal_stiffness(),
+            hertz_stiffness: self.hertz_stiffness,
+        })
+    }
+
+    pub fn params(&self) -> ContactParams {
+        ContactParams {
+            normal_damping: self.normal_damping,
+            friction: self.friction,
+            tangential_stiffness: self.tangential_stiffness.unwrap_or_else(|| self.normal_stiffness()),
+            clamp_attractive: self.clamp_attractive,
+        }
+    }
+}
+
+/// The column's geometry.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnSettings {
+    /// N, the number of grains.
+    pub grains: usize,
+    /// N_l, discs per grain (1 = disc, 3, 5, … = rod).
+    #[serde(default = "one")]
+    pub discs_per_grain: usize,
+    /// R0, half the distance between the side walls (length).
+    pub half_width: f64,
+    /// Area fraction of the placement region; 0.4 for discs, 0.25 for rods when absent.
+    #[serde(default)]
+    pub placement_fraction: Option<f64>,
+}
+
+fn one() -> usize {
+    1
+}
+
+impl ColumnSettings {
+    pub fn placement_fraction(&self) -> f64 {
+        self.placement_fraction
+            .unwrap_or(if self.discs_per_grain > 1 { 0.25 } else { 0.4 })
+    }
+}
+
+/// Time step and neighbour list.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Integration {
+    /// Fixed time step (time); chosen from the stiffest contact when absent.
+    pub dt: Option<f64>,
+    /// Steps per contact period of the stiffest expected contact when dt is
+    /// chosen; absent: the law's default ([`timestep::default_steps_per_period`]).
+    pub steps_per_period: Option<f64>,
+    /// Neighbour-list skin (length).
+    pub skin: f64,
+}
+
+impl Default for Integration {
+    fn default() -> Self {
+        Integration {
+            dt: None,
+            steps_per_period: None,
+            skin: 0.2,
+        }
+    }
+}
+
+/// Limits of one phase.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhaseSettings {
+    /// No rest before this phase time (time).
+    pub min_time: f64,
+    /// The phase fails if not at rest by then (time).
+    pub max_time: f64,
+    /// End the phase at this phase time instead of at rest: the walls are
+    /// removed then (preparation), the run ends then (collapse: a completed
+    /// run whose stop reason says so, for benchmarks and short trials).
+    pub duration: Option<f64>,
+}
+
+impl Default for PhaseSettings {
+    fn default() -> Self {
+        PhaseSettings {
+            min_time: 1.0,
+            max_time: 200.0,
+            duration: None,
+        }
+    }
+}
+
+/// Rest criterion (MODEL.md §5.3).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RestSettings {
+    /// `robust` (default) or `study`.
+    pub criterion: CriterionKind,
+    /// Robust: kinetic energy per grain, in units of M̄·g·d̄.
+    pub kinetic_energy: f64,
+    /// Robust: largest grain speed, in units of sqrt(g·d̄).
+    pub speed: f64,
+    /// Robust: how long both must hold (time).
+    pub window: f64,
+    /// Study: relative change of kinetic energy between two steps.
+    pub study_tolerance: f64,
+}
+
+impl Default for RestSettings {
+    fn default() -> Self {
+        RestSettings {
+            criterion: CriterionKind::Robust,
+            kinetic_energy: 1e-6,
+            speed: 1e-2,
+            window: 0.5,
+            study_tolerance: 1e-5,
+        }
+    }
+}
+
+impl RestSettings {
+    /// The criterion in physical units for grains of mean mass `mean_mass`.
+    pub fn criterion(&self, mean_mass: f64, gravity: f64, mean_diameter: f64) -> Criterion {
+        match self.criterion {
+            CriterionKind::Robust => Criterion::Robust {
+                kinetic_per_grain: self.kinetic_energy * mean_mass * gravity * mean_diameter,
+                speed: self.speed * (gravity * mean_diameter).sqrt(),
+                window: self.window,
+            },
+            CriterionKind::Study => Criterion::Study {
+                tolerance: self.study_tolerance,
+            },
+        }
+    }
+}

@@ -1,0 +1,71 @@
+use super::validate::normal_cdf;
+use super::*;
+use crate::model::contact::law::LawKind;
+
+const MINIMAL: &str = "[column]\ngrains = 100\nhalf_width = 4.0\n";
+
+#[test]
+fn normal_cdf_matches_known_values() {
+    for (z, phi) in [
+        (0.0, 0.5),
+        (1.0, 0.841_344_746),
+        (-1.96, 0.024_997_895),
+        (3.0, 0.998_650_102),
+    ] {
+        assert!((normal_cdf(z) - phi).abs() < 2e-7, "Φ({z}) = {}", normal_cdf(z));
+    }
+}
+
+/// Settings that would make preparation never end (found by fuzzing) are
+/// rejected, naming the key: a diameter window holding almost none of the
+/// normal law (the rejection draw would run forever) and a vanishing
+/// placement fraction (an endless placement region).
+#[test]
+fn settings_that_would_never_finish_preparing_are_rejected() {
+    for set in ["material.diameter_sd=1e300", "material.diameter_min=0.6"] {
+        let overrides = [set.to_string(), "material.diameter_max=0.6".to_string()];
+        let overrides = if set.contains("sd") {
+            &overrides[..1]
+        } else {
+            &overrides[..]
+        };
+        let e = Scene::parse(MINIMAL, "t", overrides).unwrap_err().to_string();
+        assert!(e.contains("material.diameter_sd") && e.contains("too little"), "{e}");
+    }
+    // A vanishing placement fraction would ask for an endless placement region.
+    let e = Scene::parse(MINIMAL, "t", &["column.placement_fraction=1e-127".into()]).unwrap_err();
+    assert!(e.to_string().contains("column.placement_fraction"), "{e}");
+    // The model's own window, [0.5, 0.7] at sd 0.1, holds 68 %: accepted.
+    assert!(Scene::parse(MINIMAL, "t", &[]).is_ok());
+}
+
+#[test]
+fn defaults_are_the_model_table() {
+    let s = Scene::parse(MINIMAL, "t", &[]).unwrap();
+    assert_eq!(s.material.density, 8.0);
+    assert_eq!(s.contact.friction, 0.5);
+    assert_eq!(s.contact.law, LawKind::Wca);
+    let kn = s.contact.normal_stiffness();
+    assert!((kn - 5714.644).abs() < 1e-3, "κ_n = {kn}");
+    let printed = Scene::parse(MINIMAL, "t", &["contact.stiffness_convention=printed".into()]).unwrap();
+    assert!((printed.contact.normal_stiffness() * 6.0 / kn - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn overrides_apply_and_round_trip_through_toml() {
+    let s = Scene::parse(
+        MINIMAL,
+        "t",
+        &[
+            "contact.law=linear".into(),
+            "contact.friction=0.3".into(),
+            "seed=9".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(s.contact.law, LawKind::Linear);
+    assert_eq!(s.contact.friction, 0.3);
+    assert_eq!(s.seed, 9);
+    let again = Scene::parse(&s.to_toml(), "t", &[]).unwrap();
+    assert_eq!(again, s);
+}
