@@ -1,0 +1,492 @@
+//! The commands that measure one run at a time (several files: each in
+//! turn, output files named after the run): profile, failure,
+//! detachment, orientation, energy; and snapshot.
+
+use std::path::{Path, PathBuf};
+
+use schemas::Recording;
+
+use crate::options::{FrameChoice, MotionArgs, PerRun, TableOutput, emit, one, suffixed, write_csv};
+
+/// The arguments of `analyze profile`.
+#[derive(clap::Args, Clone)]
+pub struct ProfileArgs {
+    /// Recorded runs (HDF5); with several, each is analysed in turn and output files get `-<run>` added.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Profile the frames nearest these collapse times (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    times: Vec<f64>,
+    /// Profile a frame every this much collapse time.
+    #[arg(long)]
+    every: Option<f64>,
+    /// Bin width along x (length; one mean diameter by default).
+    #[arg(long, default_value_t = analyze::MEAN_DIAMETER)]
+    bin: f64,
+    /// Average each occupied bin with this many occupied bins on each side (0: none).
+    #[arg(long, default_value_t = 0)]
+    smooth: usize,
+    /// Figure overlaying the profiles (.png or .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    out: TableOutput,
+}
+
+impl ProfileArgs {
+    pub fn run_one(self) -> anyhow::Result<()> {
+        let ProfileArgs {
+            files,
+            times,
+            every,
+            bin,
+            smooth,
+            plot,
+            out,
+        } = self;
+        let file = one(files);
+        anyhow::ensure!(bin > 0.0, "--bin must be > 0, not {bin}");
+        let rec = Recording::open(&file)?;
+        let frames = analyze::profile::choose_frames(&rec, &times, every);
+        anyhow::ensure!(!frames.is_empty(), "{}: no collapse frame recorded", file.display());
+        let profiles = analyze::profile::profiles(&rec, &frames, bin, smooth)?;
+        emit(
+            &analyze::profile::table(&profiles),
+            &out,
+            out.csv.is_none() && out.json.is_none(),
+        )?;
+        println!(
+            "{} profiles on {} bins of {bin} (times {})",
+            profiles.len(),
+            profiles[0].x.len(),
+            profiles
+                .iter()
+                .map(|p| format!("{:.3}", p.time))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        if let Some(p) = plot {
+            let title = format!("free surface of {}", file.display());
+            analyze::plot::line_chart(&p, &title, "x (L)", "h (L)", &analyze::profile::curves(&profiles))?;
+            eprintln!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+}
+
+impl PerRun for ProfileArgs {
+    fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn for_file(&self, f: &Path) -> Self {
+        ProfileArgs {
+            files: vec![f.to_path_buf()],
+            plot: suffixed(&self.plot, f),
+            out: self.out.for_run(f),
+            ..self.clone()
+        }
+    }
+
+    fn run_one(self) -> anyhow::Result<()> {
+        ProfileArgs::run_one(self)
+    }
+}
+
+/// The arguments of `analyze failure`.
+#[derive(clap::Args, Clone)]
+pub struct FailureArgs {
+    /// Recorded runs (HDF5); with several, each is analysed in turn and output files get `-<run>` added.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    #[command(flatten)]
+    frames: FrameChoice,
+    /// Row height of the boundary (length; the run's mean diameter by default).
+    #[arg(long)]
+    row: Option<f64>,
+    #[command(flatten)]
+    motion: MotionArgs,
+    /// Picture of the last chosen frame, static and flowing grains coloured, planes drawn.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    out: TableOutput,
+}
+
+impl FailureArgs {
+    pub fn run_one(self) -> anyhow::Result<()> {
+        let FailureArgs {
+            files,
+            frames,
+            row,
+            motion,
+            plot,
+            out,
+        } = self;
+        let file = one(files);
+        use analyze::failure;
+        frames.check()?;
+        let th = motion.thresholds()?;
+        let rec = Recording::open(&file)?;
+        let scale = analyze::motion::RunScale::of(&rec)?;
+        let row = row.unwrap_or(scale.mean_diameter);
+        anyhow::ensure!(row > 0.0, "--row must be > 0, not {row}");
+        let zones = frames
+            .frames(&rec)?
+            .iter()
+            .map(|&k| failure::static_zone(&rec, k, scale, th, row))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        emit(&failure::table(&zones), &out, true)?;
+        let last = zones.last().expect("frames exist");
+        println!(
+            "static/flowing: moved < {} d̄ and slower than {} sqrt(g·d̄) (d̄ = {:.4}, sqrt(g·d̄) = {:.4}); \
+             boundary rows of {row:.4}",
+            th.displacement,
+            th.speed,
+            scale.mean_diameter,
+            scale.speed_unit()
+        );
+        if let Some(p) = plot {
+            let colours = analyze::snapshot::motion_colours(&rec, &last.is_static);
+            let (span, height) = analyze::snapshot::extent(&rec, &[last.frame])?;
+            let lines = failure::plane_segments(last);
+            analyze::snapshot::draw_with(&rec, last.frame, &p, &colours, &lines, span, height)?;
+            eprintln!("wrote {} (t = {:.3})", p.display(), last.time);
+        }
+        Ok(())
+    }
+}
+
+impl PerRun for FailureArgs {
+    fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn for_file(&self, f: &Path) -> Self {
+        FailureArgs {
+            files: vec![f.to_path_buf()],
+            plot: suffixed(&self.plot, f),
+            out: self.out.for_run(f),
+            ..self.clone()
+        }
+    }
+
+    fn run_one(self) -> anyhow::Result<()> {
+        FailureArgs::run_one(self)
+    }
+}
+
+/// The arguments of `analyze detachment`.
+#[derive(clap::Args, Clone)]
+pub struct DetachmentArgs {
+    /// Recorded runs (HDF5); with several, each is analysed in turn and output files get `-<run>` added.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Also write the detached fraction against time as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    history_csv: Option<PathBuf>,
+    /// Figure of the detached fraction against time.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Table of the grains that detached (all of them; the terminal shows the first 20).
+    #[command(flatten)]
+    out: TableOutput,
+}
+
+impl DetachmentArgs {
+    pub fn run_one(self) -> anyhow::Result<()> {
+        let DetachmentArgs {
+            files,
+            history_csv,
+            plot,
+            out,
+        } = self;
+        let file = one(files);
+        use analyze::detachment;
+        let rec = Recording::open(&file)?;
+        let d = detachment::detachment(&rec)?;
+        let falls = detachment::falls_table(&d);
+        let mut shown = falls.clone();
+        shown.rows.truncate(20);
+        println!("{}", shown.text());
+        if falls.rows.len() > shown.rows.len() {
+            println!(
+                "… {} more rows (--csv writes them all)",
+                falls.rows.len() - shown.rows.len()
+            );
+        }
+        emit(&falls, &out, false)?;
+        let history = detachment::history_table(&d);
+        write_csv(&history, &history_csv)?;
+        let peak = d.history.iter().max_by_key(|h| h.2).copied().unwrap_or_default();
+        println!(
+            "{} of {} grains detached at least once; largest fraction detached {:.4} at t = {:.3}; from {}",
+            d.falls.len(),
+            d.grains,
+            peak.2 as f64 / d.grains.max(1) as f64,
+            peak.1,
+            d.source.describe()
+        );
+        if let Some(p) = plot {
+            let series = analyze::plot::Series {
+                name: "detached fraction".into(),
+                points: d
+                    .history
+                    .iter()
+                    .map(|h| (h.1, h.2 as f64 / d.grains.max(1) as f64))
+                    .collect(),
+            };
+            let title = format!("free fall in {}", file.display());
+            analyze::plot::line_chart(&p, &title, "t (T)", "fraction of grains detached", &[series])?;
+            eprintln!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+}
+
+impl PerRun for DetachmentArgs {
+    fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn for_file(&self, f: &Path) -> Self {
+        DetachmentArgs {
+            files: vec![f.to_path_buf()],
+            plot: suffixed(&self.plot, f),
+            history_csv: suffixed(&self.history_csv, f),
+            out: self.out.for_run(f),
+        }
+    }
+
+    fn run_one(self) -> anyhow::Result<()> {
+        DetachmentArgs::run_one(self)
+    }
+}
+
+/// The arguments of `analyze orientation`.
+#[derive(clap::Args, Clone)]
+pub struct OrientationArgs {
+    /// Recorded runs of rods (HDF5); with several, each in turn, output files get `-<run>` added.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    #[command(flatten)]
+    frames: FrameChoice,
+    #[command(flatten)]
+    motion: MotionArgs,
+    /// Bins of the distribution over [0°, 180°).
+    #[arg(long, default_value_t = 18)]
+    bins: usize,
+    /// Also write the distribution of axes (first and last frame) as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    distribution_csv: Option<PathBuf>,
+    /// Figure of S, S of the flowing rods and the alignment against time.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    out: TableOutput,
+}
+
+impl OrientationArgs {
+    pub fn run_one(self) -> anyhow::Result<()> {
+        let OrientationArgs {
+            files,
+            frames,
+            motion,
+            bins,
+            distribution_csv,
+            plot,
+            out,
+        } = self;
+        let file = one(files);
+        use analyze::orientation;
+        anyhow::ensure!(bins > 0, "--bins must be > 0");
+        frames.check()?;
+        let th = motion.thresholds()?;
+        let rec = Recording::open(&file)?;
+        orientation::require_rods(&rec)?;
+        let scale = analyze::motion::RunScale::of(&rec)?;
+        let orders = frames
+            .frames(&rec)?
+            .iter()
+            .map(|&k| orientation::frame_order(&rec, k, scale, th))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        emit(&orientation::table(&orders), &out, true)?;
+        let dist = orientation::distribution_table(&orders, bins);
+        println!("{}", dist.text());
+        write_csv(&dist, &distribution_csv)?;
+        if let Some(p) = plot {
+            use analyze::plot::Series;
+            let curve = |name: &str, f: fn(&orientation::FrameOrder) -> f64| Series {
+                name: name.into(),
+                points: orders
+                    .iter()
+                    .map(|o| (o.time, f(o)))
+                    .filter(|p| p.1.is_finite())
+                    .collect(),
+            };
+            let series = [
+                curve("S, all rods", |o| o.all.s),
+                curve("S, flowing rods", |o| o.flowing.s),
+                curve("alignment with the floor <cos 2θ>", |o| o.all.alignment),
+            ];
+            let title = format!("rod order in {}", file.display());
+            analyze::plot::line_chart(&p, &title, "t (T)", "order", &series)?;
+            eprintln!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+}
+
+impl PerRun for OrientationArgs {
+    fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn for_file(&self, f: &Path) -> Self {
+        OrientationArgs {
+            files: vec![f.to_path_buf()],
+            plot: suffixed(&self.plot, f),
+            distribution_csv: suffixed(&self.distribution_csv, f),
+            out: self.out.for_run(f),
+            ..self.clone()
+        }
+    }
+
+    fn run_one(self) -> anyhow::Result<()> {
+        OrientationArgs::run_one(self)
+    }
+}
+
+/// The arguments of `analyze energy`.
+#[derive(clap::Args, Clone)]
+pub struct EnergyArgs {
+    /// Recorded runs (HDF5); with several, each is analysed in turn and output files get `-<run>` added.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Figure of the energies against time (.png or .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    out: TableOutput,
+}
+
+impl EnergyArgs {
+    pub fn run_one(self) -> anyhow::Result<()> {
+        let EnergyArgs { files, plot, out } = self;
+        let file = one(files);
+        let rec = Recording::open(&file)?;
+        let (table, closure) = analyze::energy::table(&rec)?;
+        emit(&table, &out, out.csv.is_none() && out.json.is_none())?;
+        println!(
+            "budget closure: largest |E + W − E0| = {:.4e}, {:.4} % of the {:.4e} dissipated ({} frames)",
+            closure.worst,
+            100.0 * closure.relative,
+            closure.dissipated,
+            rec.frames()
+        );
+        if let Some(p) = plot {
+            let title = format!("energy budget of {}", file.display());
+            analyze::plot::line_chart(
+                &p,
+                &title,
+                "t (T)",
+                "energy (M L² T⁻²)",
+                &analyze::energy::curves(&rec)?,
+            )?;
+            eprintln!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+}
+
+impl PerRun for EnergyArgs {
+    fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn for_file(&self, f: &Path) -> Self {
+        EnergyArgs {
+            files: vec![f.to_path_buf()],
+            plot: suffixed(&self.plot, f),
+            out: self.out.for_run(f),
+        }
+    }
+
+    fn run_one(self) -> anyhow::Result<()> {
+        EnergyArgs::run_one(self)
+    }
+}
+
+/// The arguments of `analyze snapshot`.
+#[derive(clap::Args, Clone)]
+pub struct SnapshotArgs {
+    /// A recorded run (HDF5).
+    file: PathBuf,
+    /// The frame nearest this time (time since wall removal; preparation times are ≤ 0).
+    #[arg(long, allow_hyphen_values = true)]
+    time: Option<f64>,
+    /// A numbered series: the collapse frames nearest every this much time.
+    #[arg(long, conflicts_with = "time")]
+    every: Option<f64>,
+    /// Colour by speed, by grain, or static against flowing.
+    #[arg(long, value_enum, default_value_t = analyze::snapshot::Colour::Speed)]
+    colour: analyze::snapshot::Colour,
+    /// Picture (.png or .svg); a series is numbered NAME-0000.png, NAME-0001.png, …
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+impl SnapshotArgs {
+    pub fn run(self) -> anyhow::Result<()> {
+        let SnapshotArgs {
+            file,
+            time,
+            every,
+            colour,
+            output,
+        } = self;
+        let rec = Recording::open(&file)?;
+        anyhow::ensure!(rec.frames() > 0, "{}: no frame recorded", file.display());
+        let frames: Vec<usize> = match every {
+            Some(dt) => {
+                anyhow::ensure!(dt > 0.0, "--every must be > 0, not {dt}");
+                analyze::profile::choose_frames(&rec, &[], Some(dt))
+            }
+            None => {
+                let t = time.unwrap_or(f64::INFINITY);
+                let k = (0..rec.frames())
+                    .min_by(|&a, &b| {
+                        let d = |k: usize| {
+                            if t.is_finite() {
+                                (rec.times[k] - t).abs()
+                            } else {
+                                -(k as f64)
+                            }
+                        };
+                        d(a).total_cmp(&d(b))
+                    })
+                    .expect("frames exist");
+                vec![k]
+            }
+        };
+        let (span, height) = analyze::snapshot::extent(&rec, &frames)?;
+        for (n, &k) in frames.iter().enumerate() {
+            let path = if every.is_some() {
+                let stem = output
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                let ext = output
+                    .extension()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                output.with_file_name(format!("{stem}-{n:04}.{ext}"))
+            } else {
+                output.clone()
+            };
+            analyze::snapshot::draw(&rec, k, &path, colour, span, height)?;
+            eprintln!("wrote {} (frame {k}, t = {:.3})", path.display(), rec.times[k]);
+        }
+        Ok(())
+    }
+}
