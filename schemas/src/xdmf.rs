@@ -67,18 +67,17 @@ enum Extent {
 /// Starts a marker in kept text; the next character says which extent.
 const MARK: char = '\u{1}';
 
-/// A selection `start`, `count` (stride 1) of a dataset of shape `shape`.
-#[allow(clippy::too_many_arguments)]
-fn selected(
-    out: &mut String,
-    file: &str,
-    path: &str,
-    number: &str,
-    start: &[u64],
-    count: &[u64],
-    shape: &[Extent],
-    dialect: Dialect,
-) {
+/// A selection of a dataset: `count` elements from `start` along each
+/// axis (stride 1) of a dataset of shape `shape`.
+struct Slab<'a> {
+    start: &'a [u64],
+    count: &'a [u64],
+    shape: &'a [Extent],
+}
+
+/// The selection `slab` of the dataset `path` (of number type `number`) in `file`.
+fn selected(out: &mut String, file: &str, path: &str, number: &str, slab: Slab, dialect: Dialect) {
+    let Slab { start, count, shape } = slab;
     let join = |v: &[u64]| v.iter().map(u64::to_string).collect::<Vec<_>>().join(" ");
     let rank = shape.len();
     let ones = vec![1u64; rank];
@@ -253,9 +252,11 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
             file,
             path,
             "f64",
-            &[k, 0, 0],
-            &[1, n, 2],
-            &[Extent::Frames, Extent::Fixed(n), Extent::Fixed(2)],
+            Slab {
+                start: &[k, 0, 0],
+                count: &[1, n, 2],
+                shape: &[Extent::Frames, Extent::Fixed(n), Extent::Fixed(2)],
+            },
             dialect,
         );
     };
@@ -312,7 +313,18 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
                 "<Attribute Name=\"{name}\" AttributeType=\"Scalar\" Center=\"Node\">"
             );
             let path = format!("{}/{name}/value", layout::GRAINS);
-            selected(out, file, &path, "f64", &[k, 0], &[1, g], &per_grain, dialect);
+            selected(
+                out,
+                file,
+                &path,
+                "f64",
+                Slab {
+                    start: &[k, 0],
+                    count: &[1, g],
+                    shape: &per_grain,
+                },
+                dialect,
+            );
             out.push_str("</Attribute>\n");
         }
     }
@@ -336,9 +348,11 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
             file,
             &pair,
             "u32",
-            &[first, 0],
-            &[count, 2],
-            &[Extent::ContactRows, Extent::Fixed(2)],
+            Slab {
+                start: &[first, 0],
+                count: &[count, 2],
+                shape: &[Extent::ContactRows, Extent::Fixed(2)],
+            },
             dialect,
         );
         out.push_str("</Topology>\n");
@@ -354,9 +368,11 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
                 file,
                 &path,
                 "f64",
-                &[first],
-                &[count],
-                &[Extent::ContactRows],
+                Slab {
+                    start: &[first],
+                    count: &[count],
+                    shape: &[Extent::ContactRows],
+                },
                 dialect,
             );
             out.push_str("</Attribute>\n");
@@ -368,9 +384,11 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
             file,
             &path,
             "u8",
-            &[first],
-            &[count],
-            &[Extent::ContactRows],
+            Slab {
+                start: &[first],
+                count: &[count],
+                shape: &[Extent::ContactRows],
+            },
             dialect,
         );
         out.push_str("</Attribute>\n</Grid>\n");
@@ -397,7 +415,18 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
                 "<Attribute Name=\"{name}\" AttributeType=\"Scalar\" Center=\"Cell\">"
             );
             let path = format!("{}/{name}/value", layout::GRAINS);
-            selected(out, file, &path, "f64", &[k, 0], &[1, g], &per_grain, dialect);
+            selected(
+                out,
+                file,
+                &path,
+                "f64",
+                Slab {
+                    start: &[k, 0],
+                    count: &[1, g],
+                    shape: &per_grain,
+                },
+                dialect,
+            );
             out.push_str("</Attribute>\n");
         }
         out.push_str("</Grid>\n");
