@@ -156,7 +156,7 @@ pub struct World {
     pub(crate) list: NeighbourList,
     /// The new tangential spring of each listed pair, written by the force
     /// pass while it reads the list's springs (length; see
-    /// [`NeighbourList::advance_springs`]).
+    /// [`NeighbourList::advance_springs`]). One per pair after each build.
     next_springs: Vec<f64>,
     /// Each thread's scratch of the force pass: its batch lanes and the
     /// pairs reaching into its share.
@@ -469,7 +469,8 @@ impl World {
             keep_history,
             if self.alone.is_set() { 1 } else { self.settings.threads },
         );
-        self.next_springs.clear();
+        // One new spring per pair; the values left in it are never read (the
+        // force pass writes every pair's before `advance_springs`).
         self.next_springs.resize(self.list.pairs.len(), 0.0);
         near_walls(
             &self.walls,
