@@ -15,7 +15,7 @@ for entry in "${paths[@]}"; do
     path=${entry%%:*} cpu=${entry#*:}
     echo "vector paths: golden trajectories on the $path path (target-cpu=$cpu)"
     out=$(RUSTFLAGS="-C target-cpu=$cpu" CARGO_TARGET_DIR="target/paths/$path" \
-        cargo test --release -p column-tests --test golden -- --nocapture 2>&1) || { echo "$out"; exit 1; }
+        cargo test --profile test-opt -p column-tests --test golden -- --nocapture 2>&1) || { echo "$out"; exit 1; }
     # The build must really be on that path (the test prints it per case).
     if ! grep -q "($path):" <<<"$out" || grep -E "^(discs|rods)" <<<"$out" | grep -vq "($path):"; then
         echo "$out"
