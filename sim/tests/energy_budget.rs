@@ -98,3 +98,80 @@ fn tracking_does_not_change_the_trajectory() {
     };
     assert!(run(true) == run(false));
 }
+
+/// Drag set per phase: a column settled with drag and collapsed without
+/// (`collapse.drag = 0`) dissipates nothing by drag after the walls go, and
+/// its budget still closes: to 1.1 % of the energy dissipated at the
+/// default step, 0.55 % and 0.27 % at 25 and 50 steps per period (first
+/// order in dt, as above; larger than with drag because friction does more
+/// of the dissipating), so within 2 % here.
+#[test]
+fn collapse_without_drag_dissipates_nothing_by_drag() {
+    struct DragAtRemoval {
+        budget: Budget,
+        drag_at_removal: Option<f64>,
+    }
+    impl Observer for DragAtRemoval {
+        fn phase_started(&mut self, phase: Phase, _s: &sim::run::scene::PhaseSettings, w: &World) {
+            if phase == Phase::Collapse {
+                self.drag_at_removal = Some(w.dissipated.drag);
+            }
+        }
+        fn stepped(&mut self, phase: Phase, t: f64, w: &World) {
+            self.budget.stepped(phase, t, w);
+        }
+    }
+    let overrides = ["collapse.drag=0".into(), "collapse.max_time=3".into()];
+    let scene = Scene::parse(SCENE, "budget", &overrides).unwrap();
+    let mut column = Column::new(scene).unwrap();
+    column.world.set_work_tracking(true);
+    let mut observer = DragAtRemoval {
+        budget: Budget {
+            initial: Some(budget(&column.world)),
+            worst: 0.0,
+        },
+        drag_at_removal: None,
+    };
+    let _ = column.run(&mut observer);
+    let w = &column.world;
+    let before = observer.drag_at_removal.expect("the collapse started");
+    assert!(before > 0.0, "the preparation ran with drag");
+    assert_eq!(w.dissipated.drag, before, "no drag work after the walls' removal");
+    assert_eq!((w.settings().drag, w.settings().rotational_drag), (0.0, 0.0));
+    let dissipated = w.dissipated.total();
+    let worst = observer.budget.worst;
+    eprintln!("collapse without drag: worst closure {worst:.3e} of {dissipated:.3e} dissipated");
+    measured(
+        "collapse_without_drag_dissipates_nothing_by_drag",
+        "closure (of the energy dissipated)",
+        worst / dissipated,
+        2e-2,
+    );
+    assert!(worst < 2e-2 * dissipated, "closure {worst} of {dissipated}");
+}
+
+/// Drag changed at a phase's start gives the grains the coefficients they
+/// get when built with that drag: settling at α = 2 set by the material or
+/// by `preparation.drag`, then collapsing at α = 1 either way, gives the
+/// same trajectory bit for bit (discs and rods).
+#[test]
+fn drag_set_per_phase_equals_drag_built_in() {
+    let rods =
+        "seed = 3\n[column]\ngrains = 60\ndiscs_per_grain = 3\nhalf_width = 4.0\n[preparation]\nduration = 2.0\n";
+    for base in [SCENE, rods] {
+        let run = |sets: &[&str]| {
+            let mut overrides: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            overrides.push("collapse.duration=1".into());
+            let scene = Scene::parse(base, "drag", &overrides).unwrap();
+            let mut column = Column::new(scene).unwrap();
+            column.run(&mut sim::run::column::Silent).unwrap();
+            let g = &column.world.grains;
+            (g.x.clone(), g.y.clone(), g.theta.clone(), g.omega.clone())
+        };
+        let built = run(&["material.drag=2", "collapse.drag=1"]);
+        let set = run(&["preparation.drag=2"]);
+        assert!(built == set, "trajectories differ");
+        // And the drag does matter here: the same without the change differs.
+        assert!(run(&["material.drag=2"]) != set);
+    }
+}

@@ -138,6 +138,15 @@ pub struct Grains {
 }
 
 impl Grains {
+    /// Sets every grain's drag from α and α_r per disc, as [`build`] does;
+    /// `discs` are the grains' discs.
+    pub fn set_drag(&mut self, discs: &Discs, drag: f64, rotational_drag: f64) {
+        for g in 0..self.len() {
+            let range = self.first_disc[g] as usize..self.first_disc[g + 1] as usize;
+            (self.drag[g], self.rotational_drag[g]) = grain_drag(&discs.offset[range], drag, rotational_drag);
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -281,6 +290,13 @@ pub(crate) fn renumber(
     }
 }
 
+/// α_g = N_l·α and α_g,r = α_r·Σ_k (1 + |b_k|²) of a grain whose discs sit
+/// at offsets b_k along its axis (MODEL.md §4).
+fn grain_drag(offsets: &[f64], drag: f64, rotational_drag: f64) -> (f64, f64) {
+    let rot: f64 = offsets.iter().map(|b| 1.0 + b * b).sum();
+    (offsets.len() as f64 * drag, rotational_drag * rot)
+}
+
 /// Builds the grain and disc arrays from specs. Drag follows MODEL.md §4:
 /// α_g = N_l·α, α_g,r = α_r·Σ (1 + |b_k|²).
 pub fn build(specs: &[GrainSpec], density: f64, drag: f64, rotational_drag: f64) -> (Grains, Discs) {
@@ -297,9 +313,9 @@ pub fn build(specs: &[GrainSpec], density: f64, drag: f64, rotational_drag: f64)
         g.omega.push(spec.omega);
         g.mass.push(body.mass);
         g.inertia.push(body.inertia);
-        g.drag.push(spec.radii.len() as f64 * drag);
-        let rot: f64 = body.offsets.iter().map(|b| 1.0 + b * b).sum();
-        g.rotational_drag.push(rotational_drag * rot);
+        let (grain_drag, grain_rotational_drag) = grain_drag(&body.offsets, drag, rotational_drag);
+        g.drag.push(grain_drag);
+        g.rotational_drag.push(grain_rotational_drag);
         g.reach.push(body.reach(&spec.radii));
         for k in 0..spec.radii.len() {
             d.radius.push(spec.radii[k]);

@@ -355,6 +355,11 @@ impl Column {
         // Energy can only be dissipated: twice what the phase starts with is a blow-up.
         let energy = self.world.last.kinetic() + self.world.gravitational_energy() + self.world.elastic_energy();
         self.world.energy_bound = 2.0 * energy.max(0.0) + 1e-12;
+        let (drag, rotational_drag) = self.scene.phase_drag(&settings);
+        let now = self.world.settings();
+        if (drag, rotational_drag) != (now.drag, now.rotational_drag) {
+            self.world.set_drag(drag, rotational_drag);
+        }
         let t0 = self.world.time;
         let steps0 = self.world.steps;
         observer.phase_started(phase, &settings, &self.world);
@@ -416,7 +421,8 @@ fn load_estimate(scene: &Scene, grains: &[GrainSpec], region_height: f64) -> Loa
         .flat_map(|g| g.radii.iter().copied())
         .fold(f64::MAX, f64::min);
     let free_fall = (2.0 * m.gravity * region_height).sqrt();
-    let drag = scene.column.discs_per_grain as f64 * m.drag;
+    // Grains fall in the preparation, at its drag.
+    let drag = scene.column.discs_per_grain as f64 * scene.phase_drag(&scene.preparation).0;
     let terminal = if drag > 0.0 {
         mean_grain * m.gravity / drag
     } else {

@@ -280,6 +280,15 @@ impl World {
         self.kick = KickArrays::new(&coefficients);
     }
 
+    /// Changes α and α_r per disc (recomputes the grains' drag and the
+    /// kicks' coefficients); with both zero the step takes its drag-free path.
+    pub fn set_drag(&mut self, drag: f64, rotational_drag: f64) {
+        self.settings.drag = drag;
+        self.settings.rotational_drag = rotational_drag;
+        self.grains.set_drag(&self.discs, drag, rotational_drag);
+        self.set_dt(self.settings.dt);
+    }
+
     /// Deactivates the wall called `name`; it exerts no force from the next
     /// force evaluation on.
     pub fn remove_wall(&mut self, name: &str) {

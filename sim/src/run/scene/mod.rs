@@ -110,6 +110,16 @@ impl Scene {
         self.material.rotational_drag.unwrap_or(self.material.drag)
     }
 
+    /// (α, α_r) of a phase: the phase's own where set (its α_r following
+    /// its α), the material's otherwise.
+    pub fn phase_drag(&self, phase: &PhaseSettings) -> (f64, f64) {
+        match (phase.drag, phase.rotational_drag) {
+            (_, Some(rotational)) => (phase.drag.unwrap_or(self.material.drag), rotational),
+            (Some(drag), None) => (drag, drag),
+            (None, None) => (self.material.drag, self.rotational_drag()),
+        }
+    }
+
     /// Steps per contact period as set, or the law's default.
     pub fn steps_per_period(&self) -> f64 {
         self.integration

@@ -187,6 +187,11 @@ pub struct PhaseSettings {
     /// removed then (preparation), the run ends then (collapse: a completed
     /// run whose stop reason says so, for benchmarks and short trials).
     pub duration: Option<f64>,
+    /// α in this phase (force per unit speed); `material.drag` when absent.
+    pub drag: Option<f64>,
+    /// α_r in this phase (torque per unit angular speed); when absent, the
+    /// phase's `drag` if that is set, otherwise the material's α_r.
+    pub rotational_drag: Option<f64>,
 }
 
 impl Default for PhaseSettings {
@@ -195,6 +200,8 @@ impl Default for PhaseSettings {
             min_time: 1.0,
             max_time: 200.0,
             duration: None,
+            drag: None,
+            rotational_drag: None,
         }
     }
 }

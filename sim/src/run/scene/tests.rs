@@ -69,3 +69,31 @@ fn overrides_apply_and_round_trip_through_toml() {
     let again = Scene::parse(&s.to_toml(), "t", &[]).unwrap();
     assert_eq!(again, s);
 }
+
+/// A phase's drag: its own α where set, its α_r following its α unless set
+/// too; the material's otherwise. Negative values are rejected by key.
+#[test]
+fn phase_drag_follows_the_phase_then_the_material() {
+    let drag = |sets: &[&str]| {
+        let overrides: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = Scene::parse(MINIMAL, "t", &overrides).unwrap();
+        (s.phase_drag(&s.preparation), s.phase_drag(&s.collapse))
+    };
+    assert_eq!(drag(&[]), ((1.0, 1.0), (1.0, 1.0)));
+    assert_eq!(drag(&["material.rotational_drag=0.5"]), ((1.0, 0.5), (1.0, 0.5)));
+    assert_eq!(
+        drag(&["material.rotational_drag=0.5", "collapse.drag=0.0"]),
+        ((1.0, 0.5), (0.0, 0.0))
+    );
+    assert_eq!(
+        drag(&["collapse.drag=0.0", "collapse.rotational_drag=2.0"]),
+        ((1.0, 1.0), (0.0, 2.0))
+    );
+    assert_eq!(drag(&["preparation.rotational_drag=3.0"]), ((1.0, 3.0), (1.0, 1.0)));
+    for key in ["collapse.drag", "preparation.rotational_drag"] {
+        let e = Scene::parse(MINIMAL, "t", &[format!("{key}=-1.0")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key) && e.contains("-1"), "{e}");
+    }
+}

@@ -60,6 +60,18 @@ impl Scene {
             ),
             ("preparation.duration", self.preparation.duration, Range::Positive),
             ("collapse.duration", self.collapse.duration, Range::Positive),
+            ("preparation.drag", self.preparation.drag, Range::NonNegative),
+            (
+                "preparation.rotational_drag",
+                self.preparation.rotational_drag,
+                Range::NonNegative,
+            ),
+            ("collapse.drag", self.collapse.drag, Range::NonNegative),
+            (
+                "collapse.rotational_drag",
+                self.collapse.rotational_drag,
+                Range::NonNegative,
+            ),
         ];
         checks.extend(optional.iter().filter_map(|(k, v, r)| v.map(|v| (*k, v, *r))));
         for (key, value, range) in checks {
