@@ -20,6 +20,7 @@ pub fn settings(law: Law, damping: f64, friction: f64, dt: f64) -> WorldSettings
             clamp_attractive: false,
         },
         density: DENSITY,
+        mass_shape: sim::model::grains::MassShape::Sphere,
         drag: 0.0,
         rotational_drag: 0.0,
         dt,

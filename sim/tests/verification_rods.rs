@@ -14,7 +14,13 @@ use sim::run::placement;
 fn single_discs_through_the_rod_path_equal_the_disc_engine_bit_for_bit() {
     let mut rng = Rng::new(4);
     let radii: Vec<Vec<f64>> = (0..150).map(|_| vec![rng.range(0.25, 0.35)]).collect();
-    let placed = placement::place(&mut rng, &radii, 4.0, 0.4, DENSITY);
+    let placed = placement::place(
+        &mut rng,
+        &radii,
+        4.0,
+        0.4,
+        (DENSITY, sim::model::grains::MassShape::Sphere),
+    );
     let mut s = settings(wca(), 0.5, 0.5, 1e-4);
     s.gravity = [0.0, -9.81];
     s.drag = 1.0;

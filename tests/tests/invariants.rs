@@ -110,6 +110,7 @@ fn gas_world(g: &Gas) -> World {
             clamp_attractive: false,
         },
         density: 8.0,
+        mass_shape: sim::model::grains::MassShape::Sphere,
         drag: 0.0,
         rotational_drag: 0.0,
         // ≥ 100 steps per contact period at these speeds for every law.
@@ -340,6 +341,7 @@ proptest! {
                 clamp_attractive: false,
             },
             density: 8.0,
+            mass_shape: sim::model::grains::MassShape::Sphere,
             drag: 1.0,
             rotational_drag: 1.0,
             dt: 5e-5,

@@ -5,14 +5,44 @@
 
 use std::f64::consts::PI;
 
+use serde::{Deserialize, Serialize};
+
 /// Mass of a disc of radius r computed as a sphere: m = (4/3)·π·r³·ρ.
 pub fn disc_mass(radius: f64, density: f64) -> f64 {
-    4.0 / 3.0 * PI * radius * radius * radius * density
+    MassShape::Sphere.mass(radius, density)
 }
 
 /// Moment of inertia of a disc as a sphere: J = (2/5)·m·r².
 pub fn disc_inertia(mass: f64, radius: f64) -> f64 {
-    0.4 * mass * radius * radius
+    MassShape::Sphere.inertia(mass, radius)
+}
+
+/// How a disc's mass and moment of inertia follow from its radius r and
+/// the density ρ.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MassShape {
+    /// As a sphere (MODEL.md §1, the study's): m = (4/3)·π·r³·ρ, J = (2/5)·m·r².
+    #[default]
+    Sphere,
+    /// As a flat disc, ρ per unit area: m = π·r²·ρ, J = (1/2)·m·r².
+    Disc,
+}
+
+impl MassShape {
+    pub fn mass(self, radius: f64, density: f64) -> f64 {
+        match self {
+            MassShape::Sphere => 4.0 / 3.0 * PI * radius * radius * radius * density,
+            MassShape::Disc => PI * radius * radius * density,
+        }
+    }
+
+    pub fn inertia(self, mass: f64, radius: f64) -> f64 {
+        match self {
+            MassShape::Sphere => 0.4 * mass * radius * radius,
+            MassShape::Disc => 0.5 * mass * radius * radius,
+        }
+    }
 }
 
 /// One grain as given by a scene or a test: its state and the radii of its
@@ -56,12 +86,18 @@ pub struct Body {
 }
 
 impl Body {
+    /// The body of discs of these radii with masses as spheres (MODEL.md §1).
     pub fn new(radii: &[f64], density: f64) -> Self {
-        let disc_masses: Vec<f64> = radii.iter().map(|&r| disc_mass(r, density)).collect();
+        Body::shaped(radii, density, MassShape::Sphere)
+    }
+
+    /// The body of discs of these radii with masses and inertias by `shape`.
+    pub fn shaped(radii: &[f64], density: f64, shape: MassShape) -> Self {
+        let disc_masses: Vec<f64> = radii.iter().map(|&r| shape.mass(r, density)).collect();
         let disc_inertias: Vec<f64> = radii
             .iter()
             .zip(&disc_masses)
-            .map(|(&r, &m)| disc_inertia(m, r))
+            .map(|(&r, &m)| shape.inertia(m, r))
             .collect();
         // Centres along the axis, each disc tangent to the next.
         let mut centres = Vec::with_capacity(radii.len());
@@ -299,12 +335,17 @@ fn grain_drag(offsets: &[f64], drag: f64, rotational_drag: f64) -> (f64, f64) {
 
 /// Builds the grain and disc arrays from specs. Drag follows MODEL.md §4:
 /// α_g = N_l·α, α_g,r = α_r·Σ (1 + |b_k|²).
-pub fn build(specs: &[GrainSpec], density: f64, drag: f64, rotational_drag: f64) -> (Grains, Discs) {
+pub fn build(
+    specs: &[GrainSpec],
+    (density, shape): (f64, MassShape),
+    drag: f64,
+    rotational_drag: f64,
+) -> (Grains, Discs) {
     let mut g = Grains::default();
     let mut d = Discs::default();
     g.first_disc.push(0);
     for (index, spec) in specs.iter().enumerate() {
-        let body = Body::new(&spec.radii, density);
+        let body = Body::shaped(&spec.radii, density, shape);
         g.x.push(spec.x);
         g.y.push(spec.y);
         g.theta.push(spec.theta);
@@ -350,6 +391,24 @@ mod tests {
         assert!((body.mass / (5.0 * m) - 1.0).abs() < 1e-15);
         assert!((body.inertia / (42.0 * m * r * r) - 1.0).abs() < 1e-14);
         assert!((body.reach(&[r; 5]) - 5.0 * r).abs() < 1e-15);
+    }
+
+    /// Masses as flat discs: m = π·r²·ρ, J = m·r²/2, and a rod's centre
+    /// of mass weighted by r² instead of r³.
+    #[test]
+    fn disc_shaped_masses_follow_the_area() {
+        let (r, rho) = (0.3, 8.0);
+        let disc = Body::shaped(&[r], rho, MassShape::Disc);
+        assert!((disc.mass / (PI * r * r * rho) - 1.0).abs() < 1e-15);
+        assert!((disc.inertia / (0.5 * disc.mass * r * r) - 1.0).abs() < 1e-15);
+        let rod = Body::shaped(&[0.35, 0.25], rho, MassShape::Disc);
+        let (m0, m1) = (0.35f64 * 0.35, 0.25f64 * 0.25);
+        // b_0 = −0.6·m1/(m0 + m1): the lighter end's share of the spacing.
+        assert!((rod.offsets[0] + 0.6 * m1 / (m0 + m1)).abs() < 1e-15);
+        assert_eq!(
+            Body::new(&[0.35, 0.25], rho),
+            Body::shaped(&[0.35, 0.25], rho, MassShape::Sphere)
+        );
     }
 
     #[test]

@@ -150,7 +150,13 @@ impl Column {
         let radii = draw_radii(&mut rng, &scene);
         let r0 = scene.column.half_width;
         let m = &scene.material;
-        let placed = placement::place(&mut rng, &radii, r0, scene.column.placement_fraction(), m.density);
+        let placed = placement::place(
+            &mut rng,
+            &radii,
+            r0,
+            scene.column.placement_fraction(),
+            (m.density, m.mass_shape),
+        );
         let (world, dt_choice) = Column::build_world(&scene, &placed.grains, placed.region_height)?;
         Ok(Column {
             scene,
@@ -186,6 +192,7 @@ impl Column {
             law: scene.contact.law(),
             contact: scene.contact.params(),
             density: m.density,
+            mass_shape: m.mass_shape,
             drag: m.drag,
             rotational_drag: scene.rotational_drag(),
             dt,
@@ -248,12 +255,12 @@ impl Column {
         let mut specs = Vec::with_capacity(st.grains());
         for g in 0..st.grains() {
             let radii = st.radius[g * nl..(g + 1) * nl].to_vec();
-            let mass = Body::new(&radii, m.density).mass;
+            let mass = Body::shaped(&radii, m.density, m.mass_shape).mass;
             if (mass - st.grain_mass[g]).abs() > 1e-12 * mass {
                 return Err(setup(format!(
-                    "material.density = {} gives grain {g} a mass of {mass}, {file} records {}: \
-                     the packing was made with another density",
-                    m.density, st.grain_mass[g]
+                    "material.density = {} (masses as {:?}) gives grain {g} a mass of {mass}, {file} \
+                     records {}: the packing was made with another density or material.mass_shape",
+                    m.density, m.mass_shape, st.grain_mass[g]
                 )));
             }
             specs.push(GrainSpec {
@@ -410,7 +417,10 @@ pub const RENUMBER_EVERY_STEPS: u64 = 1000;
 /// The load a scene implies for the time-step choice.
 fn load_estimate(scene: &Scene, grains: &[GrainSpec], region_height: f64) -> LoadEstimate {
     let m = &scene.material;
-    let bodies: Vec<Body> = grains.iter().map(|g| Body::new(&g.radii, m.density)).collect();
+    let bodies: Vec<Body> = grains
+        .iter()
+        .map(|g| Body::shaped(&g.radii, m.density, m.mass_shape))
+        .collect();
     let mean_grain = bodies.iter().map(|b| b.mass).sum::<f64>() / bodies.len() as f64;
     let lightest_disc = bodies
         .iter()

@@ -78,6 +78,7 @@ fn settings(law: Law, contact: ContactParams, density: f64, dt: f64) -> WorldSet
         law,
         contact,
         density,
+        mass_shape: crate::model::grains::MassShape::Sphere,
         drag: 0.0,
         rotational_drag: 0.0,
         dt,

@@ -7,7 +7,7 @@
 
 use std::f64::consts::PI;
 
-use crate::model::grains::{Body, GrainSpec};
+use crate::model::grains::{Body, GrainSpec, MassShape};
 use crate::model::rng::Rng;
 
 /// Attempts per grain before the region is made taller.
@@ -28,7 +28,14 @@ pub struct Placement {
 /// x = ±half_width above y = 0, at area fraction `fraction` of the region.
 /// Grains are returned ordered by height (rows of one diameter), then x, so
 /// that neighbours in space are near in memory.
-pub fn place(rng: &mut Rng, radii: &[Vec<f64>], half_width: f64, fraction: f64, density: f64) -> Placement {
+/// `matter` is ρ and the mass shape, which place a rod's centre of mass.
+pub fn place(
+    rng: &mut Rng,
+    radii: &[Vec<f64>],
+    half_width: f64,
+    fraction: f64,
+    (density, shape): (f64, MassShape),
+) -> Placement {
     let area: f64 = radii.iter().flatten().map(|r| PI * r * r).sum();
     let r_max = radii.iter().flatten().copied().fold(0.0, f64::max);
     let mut height = (area / (2.0 * half_width * fraction)).max(2.0 * r_max);
@@ -42,7 +49,7 @@ pub fn place(rng: &mut Rng, radii: &[Vec<f64>], half_width: f64, fraction: f64, 
     let mut placed: Vec<(f64, f64, f64)> = Vec::new();
     let mut candidate: Vec<(f64, f64, f64)> = Vec::new();
     for grain_radii in radii {
-        let body = Body::new(grain_radii, density);
+        let body = Body::shaped(grain_radii, density, shape);
         let rod = grain_radii.len() > 1;
         loop {
             let mut ok = false;
@@ -164,7 +171,7 @@ mod tests {
     fn tiny_discs_in_a_wide_region_are_placed() {
         let mut rng = Rng::new(2);
         let radii = vec![vec![1e-9]; 20];
-        let p = place(&mut rng, &radii, 2.0, 0.4, 8.0);
+        let p = place(&mut rng, &radii, 2.0, 0.4, (8.0, MassShape::Sphere));
         assert_eq!(p.grains.len(), 20);
         assert!(p.grains.iter().all(|g| g.x.abs() < 2.0 && g.y > 0.0));
     }
@@ -175,7 +182,7 @@ mod tests {
         let radii: Vec<Vec<f64>> = (0..300)
             .map(|_| (0..5).map(|_| rng.truncated_normal(0.6, 0.1, 0.5, 0.7) / 2.0).collect())
             .collect();
-        let p = place(&mut rng, &radii, 6.0, 0.25, 8.0);
+        let p = place(&mut rng, &radii, 6.0, 0.25, (8.0, MassShape::Sphere));
         assert_eq!(p.grains.len(), 300);
         let mut discs = Vec::new();
         for (g, s) in p.grains.iter().enumerate() {

@@ -15,7 +15,7 @@ use crate::engine::numbering::{Numbering, invert, spatial_order};
 use crate::model::contact::law::{ElasticLaw, Law, WithLaw};
 use crate::model::contact::{ContactParams, ContactStep, Springs};
 use crate::model::failure::{FailureKind, NumericalFailure};
-use crate::model::grains::{self, Discs, GrainSpec, Grains};
+use crate::model::grains::{self, Discs, GrainSpec, Grains, MassShape};
 use crate::model::integrator::{Coefficients, KickArrays, first_kick, second_kick};
 use crate::model::walls::{MAX_WALLS, Wall};
 use crate::par::team::MAX_THREADS;
@@ -38,8 +38,9 @@ pub struct WorldSettings {
     pub gravity: [f64; 2],
     pub law: Law,
     pub contact: ContactParams,
-    /// ρ, for the disc masses (as spheres).
+    /// ρ, and whether the disc masses are those of spheres or of flat discs.
     pub density: f64,
+    pub mass_shape: MassShape,
     /// α (translation) and α_r (rotation), per disc.
     pub drag: f64,
     pub rotational_drag: f64,
@@ -193,7 +194,12 @@ impl World {
     /// of the initial state (without advancing any tangential spring).
     pub fn new(specs: &[GrainSpec], walls: Vec<Wall>, settings: WorldSettings) -> Self {
         assert!(walls.len() <= MAX_WALLS, "at most {MAX_WALLS} walls");
-        let (grains, discs) = grains::build(specs, settings.density, settings.drag, settings.rotational_drag);
+        let (grains, discs) = grains::build(
+            specs,
+            (settings.density, settings.mass_shape),
+            settings.drag,
+            settings.rotational_drag,
+        );
         let rod_path = discs.len() != grains.len();
         let n_discs = discs.len();
         let alone = Alone::default();

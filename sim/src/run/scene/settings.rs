@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::rest::{Criterion, CriterionKind};
 use crate::model::contact::ContactParams;
 use crate::model::contact::law::{Law, LawConstants, LawKind};
+use crate::model::grains::MassShape;
 
 /// Grain material and surrounding medium (MODEL.md §1).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -13,8 +14,11 @@ use crate::model::contact::law::{Law, LawConstants, LawKind};
 pub struct Material {
     /// g, along −y (length/time²).
     pub gravity: f64,
-    /// ρ; disc masses are those of spheres, (4/3)·π·r³·ρ.
+    /// ρ: per unit volume for masses as spheres, per unit area as discs.
     pub density: f64,
+    /// Disc masses and inertias as those of spheres, (4/3)·π·r³·ρ and
+    /// (2/5)·m·r² (MODEL.md §1), or of flat discs, π·r²·ρ and (1/2)·m·r².
+    pub mass_shape: MassShape,
     /// Disc diameters: normal(mean, sd), redrawn until inside [min, max] (length).
     pub diameter_mean: f64,
     pub diameter_sd: f64,
@@ -31,6 +35,7 @@ impl Default for Material {
         Material {
             gravity: 9.81,
             density: 8.0,
+            mass_shape: MassShape::Sphere,
             diameter_mean: 0.6,
             diameter_sd: 0.1,
             diameter_min: 0.5,

@@ -97,3 +97,32 @@ fn phase_drag_follows_the_phase_then_the_material() {
         assert!(e.contains(key) && e.contains("-1"), "{e}");
     }
 }
+
+/// `material.mass_shape = "disc"` gives the column's grains the masses and
+/// inertias of flat discs, m = π·r²·ρ and J = m·r²/2; spheres by default.
+#[test]
+fn mass_shape_sets_the_grains_masses() {
+    let column = |sets: &[&str]| {
+        let overrides: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let scene = Scene::parse(MINIMAL, "t", &overrides).unwrap();
+        crate::run::column::Column::new(scene).unwrap()
+    };
+    let sphere = column(&[]);
+    let disc = column(&["material.mass_shape=\"disc\""]);
+    let pi = std::f64::consts::PI;
+    for (c, mass, power, inertia) in [(&sphere, 4.0 / 3.0 * pi, 3, 0.4), (&disc, pi, 2, 0.5)] {
+        let (g, d) = (&c.world.grains, &c.world.discs);
+        for k in 0..g.len() {
+            let r = d.radius[k];
+            let m = mass * r.powi(power) * 8.0;
+            assert!(
+                (g.mass[k] / m - 1.0).abs() < 1e-14,
+                "grain {k}: {} against {m}",
+                g.mass[k]
+            );
+            assert!((g.inertia[k] / (inertia * m * r * r) - 1.0).abs() < 1e-14);
+        }
+    }
+    let e = Scene::parse(MINIMAL, "t", &["material.mass_shape=\"cube\"".into()]).unwrap_err();
+    assert!(e.to_string().contains("mass_shape"), "{e}");
+}
