@@ -5,6 +5,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::coord::combinators::{BindKeyPoints, LogCoord, WithKeyPoints};
 use plotters::prelude::*;
 
 static FONT: Once = Once::new();
@@ -155,8 +156,8 @@ where
         .x_label_area_size(45)
         .y_label_area_size(80)
         .build_cartesian_2d(
-            (decade_below(x0 / 1.3)..x1 * 1.3).log_scale(),
-            (decade_below(y0 / 1.5)..y1 * 1.5).log_scale(),
+            log_axis(decade_below(x0 / 1.3), x1 * 1.3),
+            log_axis(decade_below(y0 / 1.5), y1 * 1.5),
         )
         .map_err(err)?;
     chart
@@ -217,6 +218,30 @@ fn decade_below(v: f64) -> f64 {
     decade(v) * (1.0 - 1e-9)
 }
 
+/// A log axis over lo..hi (0 < lo < hi) with its ticks at exactly 1, 2 and
+/// 5 times each power of ten (labelled by [`decade_label`]) and light lines
+/// at the other multiples. Plotters' own log ticks put a light tick a
+/// rounding error below each decade, which was labelled a second time.
+fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    let (bold, light) = log_ticks(lo, hi);
+    (lo..hi).log_scale().with_key_points(bold).with_light_points(light)
+}
+
+/// The ticks of [`log_axis`]: (1, 2 and 5 times each power of ten, the
+/// other multiples) inside lo..=hi.
+fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut bold, mut light) = (Vec::new(), Vec::new());
+    for k in lo.log10().floor() as i32..=hi.log10().ceil() as i32 {
+        for m in 1..10 {
+            let v = m as f64 * 10f64.powi(k);
+            if (lo..=hi).contains(&v) {
+                if [1, 2, 5].contains(&m) { &mut bold } else { &mut light }.push(v);
+            }
+        }
+    }
+    (bold, light)
+}
+
 /// The power of ten at or below `v` (v > 0).
 fn decade(v: f64) -> f64 {
     10f64.powf(v.log10().floor())
@@ -266,8 +291,8 @@ where
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(
-            (decade_below(x0 / 1.3)..x1 * 1.3).log_scale(),
-            (decade_below(y0 / 1.3)..y1 * 1.3).log_scale(),
+            log_axis(decade_below(x0 / 1.3), x1 * 1.3),
+            log_axis(decade_below(y0 / 1.3), y1 * 1.3),
         )
         .map_err(err)?;
     chart
@@ -399,7 +424,7 @@ where
         let lo = if lo == f64::MAX { 0.1 } else { lo };
         body!(
             builder
-                .build_cartesian_2d((decade_below(lo / 1.2)..x1.max(lo) * 1.2).log_scale(), y0..y1)
+                .build_cartesian_2d(log_axis(decade_below(lo / 1.2), x1.max(lo) * 1.2), y0..y1)
                 .map_err(err)?,
             // 1, 2 and 5 of each decade, as the log–log figures label them.
             &|v| decade_label(*v)
@@ -409,4 +434,24 @@ where
     }
     root.present().map_err(err)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every labelled tick of a log axis is a distinct 1, 2 or 5 times a
+    /// power of ten, each labelled once; the rest are light lines.
+    #[test]
+    fn log_ticks_label_each_decade_step_once() {
+        let (bold, light) = log_ticks(decade_below(0.15), 25.0);
+        let labels: Vec<String> = bold.iter().map(|v| decade_label(*v)).collect();
+        assert_eq!(labels, ["0.10", "0.20", "0.50", "1.0", "2.0", "5.0", "10", "20"]);
+        assert_eq!(
+            light.len(),
+            12,
+            "3, 4, 6, 7, 8 and 9 of two decades (30 is out): {light:?}"
+        );
+        assert!(light.iter().all(|v| decade_label(*v).is_empty()));
+    }
 }

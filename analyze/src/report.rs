@@ -717,6 +717,26 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     md += &figure(out, "failure_angle", |p| {
         plot::scatter_chart(p, "failure-plane angle against a", ("a", "angle (deg)"), true, &angle)
     })?;
+    let planeless: Vec<String> = runs
+        .iter()
+        .filter(|r| r.failure_angle.is_nan())
+        .map(|r| {
+            format!(
+                "{} (a = {}, static fraction {})",
+                r.file,
+                significant(r.summary.aspect_ratio, 3),
+                significant(r.static_fraction, 2)
+            )
+        })
+        .collect();
+    if !planeless.is_empty() {
+        md += &format!(
+            "
+No failure plane could be fitted, so no point is drawn, for {}: too few static grains at rest.
+",
+            planeless.join(", ")
+        );
+    }
     let detached = by_group(&|r| r.detached);
     md += &figure(out, "detached", |p| {
         plot::scatter_chart(
