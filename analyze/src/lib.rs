@@ -16,10 +16,6 @@ pub mod snapshot;
 pub mod summary;
 pub mod table;
 
-/// Mean disc diameter of the study (L), the unit of the default bin width
-/// and gap of the robust front.
-pub const MEAN_DIAMETER: f64 = 0.6;
-
 /// The scene a run was recorded with (`/parameters/scene`), parsed by the
 /// engine's own scene reader, so that every default is the engine's.
 pub fn scene_of(rec: &schemas::Recording) -> anyhow::Result<sim::run::scene::Scene> {

@@ -12,21 +12,22 @@ use crate::table::{Cell, Table};
 /// width `bin` from x = 0 outward; the deposit ends where `gap` or more of
 /// empty width follows its last occupied bin, so a lone grain thrown off
 /// beyond such a gap does not count.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct FrontOptions {
-    /// Bin width (L); one mean diameter by default.
-    pub bin: f64,
-    /// Empty width that ends the deposit (L); two mean diameters by default
-    /// (one empty bin happens inside a loose single layer).
-    pub gap: f64,
+    /// Bin width (L); the run's mean diameter d̄ when None.
+    pub bin: Option<f64>,
+    /// Empty width that ends the deposit (L); 2·d̄ when None (one empty bin
+    /// happens inside a loose single layer).
+    pub gap: Option<f64>,
 }
 
-impl Default for FrontOptions {
-    fn default() -> Self {
-        FrontOptions {
-            bin: crate::MEAN_DIAMETER,
-            gap: 2.0 * crate::MEAN_DIAMETER,
-        }
+impl FrontOptions {
+    /// (bin, gap) for a run of mean diameter d̄.
+    pub fn resolve(self, mean_diameter: f64) -> (f64, f64) {
+        (
+            self.bin.unwrap_or(mean_diameter),
+            self.gap.unwrap_or(2.0 * mean_diameter),
+        )
     }
 }
 
@@ -69,7 +70,7 @@ pub struct Summary {
 
 /// The outer edge of the deposit on one side (`sign` = +1 right, −1 left):
 /// see [`FrontOptions`]. Inputs are disc centres (x, y) and radii.
-pub fn front(x: &[f64], r: &[f64], sign: f64, opts: FrontOptions) -> f64 {
+pub fn front(x: &[f64], r: &[f64], sign: f64, (bin, gap): (f64, f64)) -> f64 {
     let side: Vec<(f64, f64)> = x
         .iter()
         .zip(r)
@@ -80,12 +81,12 @@ pub fn front(x: &[f64], r: &[f64], sign: f64, opts: FrontOptions) -> f64 {
         return 0.0;
     }
     let far = side.iter().map(|p| p.0).fold(0.0, f64::max);
-    let bins = (far / opts.bin) as usize + 1;
+    let bins = (far / bin) as usize + 1;
     let mut occupied = vec![false; bins];
     for &(d, _) in &side {
-        occupied[((d / opts.bin) as usize).min(bins - 1)] = true;
+        occupied[((d / bin) as usize).min(bins - 1)] = true;
     }
-    let gap_bins = (opts.gap / opts.bin).ceil().max(1.0) as usize;
+    let gap_bins = (gap / bin).ceil().max(1.0) as usize;
     let (mut last, mut empty) = (0, 0);
     for (k, &o) in occupied.iter().enumerate() {
         if o {
@@ -98,7 +99,7 @@ pub fn front(x: &[f64], r: &[f64], sign: f64, opts: FrontOptions) -> f64 {
             }
         }
     }
-    let limit = (last + 1) as f64 * opts.bin;
+    let limit = (last + 1) as f64 * bin;
     side.iter()
         .filter(|&&(d, _)| d < limit)
         .map(|&(d, r)| d + r)
@@ -140,6 +141,7 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
         .map(|x| x.abs())
         .fold(f64::MIN, f64::max);
     let final_height = y.iter().zip(r).map(|(y, r)| y + r).fold(f64::MIN, f64::max);
+    let front_bins = opts.resolve(crate::motion::RunScale::of(rec)?.mean_diameter);
     let r0 = rec.provenance.half_width;
     let h0 = rec.summary.initial_height.unwrap_or(f64::NAN);
     let obs = rec.observables()?;
@@ -159,8 +161,8 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
         aspect_ratio: h0 / r0,
         runout,
         runout_centre,
-        front_left: front(&x, r, -1.0, opts),
-        front_right: front(&x, r, 1.0, opts),
+        front_left: front(&x, r, -1.0, front_bins),
+        front_right: front(&x, r, 1.0, front_bins),
         final_height,
         rest_time: if last_frame.phase == 1 {
             last_frame.time
@@ -280,13 +282,33 @@ mod tests {
         let mut r = vec![0.3; 30];
         x.push(9.0);
         r.push(0.3);
-        let f = front(&x, &r, 1.0, FrontOptions::default());
+        let bins = FrontOptions::default().resolve(0.6);
+        let f = front(&x, &r, 1.0, bins);
         assert!((f - (5.8 + 0.3)).abs() < 1e-12, "{f}");
         // Nothing on the left but the disc at x = 0.
-        assert!((front(&x, &r, -1.0, FrontOptions::default()) - 0.3).abs() < 1e-12);
+        assert!((front(&x, &r, -1.0, bins) - 0.3).abs() < 1e-12);
         // A gap narrower than the threshold does not end the deposit.
         let x2 = [0.0, 0.5, 1.0, 1.5, 1.9];
-        let f = front(&x2, &[0.25; 5], 1.0, FrontOptions { bin: 0.6, gap: 1.2 });
+        let f = front(&x2, &[0.25; 5], 1.0, (0.6, 1.2));
         assert!((f - 2.15).abs() < 1e-12, "{f}");
+    }
+
+    /// With the default bins (one and two of the run's mean diameters) the
+    /// front is scale-free: the same deposit with every length doubled has
+    /// its front twice as far. Here a hole of 1.0 inside the deposit, which
+    /// bins fixed at 0.6 and 1.2 would end the doubled deposit at.
+    #[test]
+    fn default_front_scales_with_the_grains() {
+        let x: Vec<f64> = (0..30)
+            .map(|k| 0.2 * k as f64)
+            .filter(|x| !(3.05..3.95).contains(x))
+            .collect();
+        let r = vec![0.3; x.len()];
+        let f = front(&x, &r, 1.0, FrontOptions::default().resolve(0.6));
+        assert!((f - (5.8 + 0.3)).abs() < 1e-12, "{f}");
+        let (x2, r2): (Vec<f64>, Vec<f64>) = x.iter().zip(&r).map(|(x, r)| (2.0 * x, 2.0 * r)).unzip();
+        let f2 = front(&x2, &r2, 1.0, FrontOptions::default().resolve(1.2));
+        assert!((f2 - 2.0 * f).abs() < 1e-12, "{f2} against {}", 2.0 * f);
+        assert!(front(&x2, &r2, 1.0, (0.6, 1.2)) < f2, "fixed bins stop at the hole");
     }
 }

@@ -20,9 +20,9 @@ pub struct ProfileArgs {
     /// Profile a frame every this much collapse time.
     #[arg(long)]
     every: Option<f64>,
-    /// Bin width along x (length; one mean diameter by default).
-    #[arg(long, default_value_t = analyze::MEAN_DIAMETER)]
-    bin: f64,
+    /// Bin width along x (length; the run's mean disc diameter by default).
+    #[arg(long)]
+    bin: Option<f64>,
     /// Average each occupied bin with this many occupied bins on each side (0: none).
     #[arg(long, default_value_t = 0)]
     smooth: usize,
@@ -45,8 +45,14 @@ impl ProfileArgs {
             out,
         } = self;
         let file = one(files);
-        anyhow::ensure!(bin > 0.0, "--bin must be > 0, not {bin}");
         let rec = Recording::open(&file)?;
+        let bin = match bin {
+            Some(b) => {
+                anyhow::ensure!(b > 0.0 && b.is_finite(), "--bin must be a length > 0, not {b}");
+                b
+            }
+            None => analyze::motion::RunScale::of(&rec)?.mean_diameter,
+        };
         let frames = analyze::profile::choose_frames(&rec, &times, every);
         anyhow::ensure!(!frames.is_empty(), "{}: no collapse frame recorded", file.display());
         let profiles = analyze::profile::profiles(&rec, &frames, bin, smooth)?;

@@ -14,12 +14,13 @@ pub struct SummaryArgs {
     /// Recorded runs (HDF5).
     #[arg(required = true)]
     files: Vec<PathBuf>,
-    /// Bin width of the robust front (length; one mean diameter by default).
-    #[arg(long, default_value_t = analyze::MEAN_DIAMETER)]
-    front_bin: f64,
-    /// Empty width that ends the deposit for the robust front (length; two mean diameters by default).
-    #[arg(long, default_value_t = 2.0 * analyze::MEAN_DIAMETER)]
-    front_gap: f64,
+    /// Bin width of the robust front (length; each run's mean disc diameter by default).
+    #[arg(long)]
+    front_bin: Option<f64>,
+    /// Empty width that ends the deposit for the robust front (length; two of each run's mean
+    /// disc diameters by default).
+    #[arg(long)]
+    front_gap: Option<f64>,
     /// Measure runout, fronts and height at the collapse frame nearest this time (time; the
     /// final frame by default); the column `time` gives the frame's time.
     #[arg(long)]
@@ -42,10 +43,11 @@ impl SummaryArgs {
             provenance,
             out,
         } = self;
-        anyhow::ensure!(
-            front_bin > 0.0 && front_gap > 0.0,
-            "--front-bin and --front-gap must be > 0"
-        );
+        for (name, value) in [("--front-bin", front_bin), ("--front-gap", front_gap)] {
+            if let Some(v) = value {
+                anyhow::ensure!(v > 0.0 && v.is_finite(), "{name} must be a length > 0, not {v}");
+            }
+        }
         if let Some(t) = at {
             anyhow::ensure!(t.is_finite() && t >= 0.0, "--at must be a collapse time ≥ 0, not {t}");
         }
