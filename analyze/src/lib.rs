@@ -5,6 +5,7 @@
 pub mod detachment;
 pub mod energy;
 pub mod failure;
+pub mod fields;
 pub mod fit;
 pub mod motion;
 pub mod orientation;
