@@ -18,6 +18,7 @@
 //! in M/T² (force per unit length, 2D).
 
 pub mod kernel;
+pub mod state;
 
 pub use kernel::Kernel;
 

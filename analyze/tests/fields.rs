@@ -1,0 +1,97 @@
+//! Coarse-grained stress of a settled column between its walls: the
+//! vertical momentum balance of the grains above each height.
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use analyze::fields::{self, Grid, Kernel, coarse_grain};
+use schemas::{Recording, RunSummary, Status};
+
+/// In the settled column, at every height y away from the floor and the
+/// free surface (three mean diameters), the coarse-grained σ_yy summed
+/// across the row, ∫ σ_yy dx, carries the weight of the grains above y
+/// less what the side walls hold up by friction above y (Janssen's
+/// effect), to 2 % (seen: 1.6·10⁻³ at worst over 32 rows; both sides
+/// spread by the same kernel). σ_xx/σ_yy at mid-height is printed (1.17).
+#[test]
+fn a_settled_column_carries_its_weight() {
+    let dir = std::env::temp_dir().join(format!("analyze-fields-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("settled.h5");
+    let text = "seed = 2\n[column]\ngrains = 300\nhalf_width = 4.0\n[collapse]\nduration = 0.001\n";
+    let scene = sim::run::scene::Scene::parse(text, "settled", &["run.threads=1".into()]).unwrap();
+    let mut column = sim::run::column::Column::new(scene).unwrap();
+    let mut r = sim::run::recorder::Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
+    column.run(&mut r).unwrap();
+    r.finish(Status::Completed, &column.world, RunSummary::default())
+        .unwrap();
+
+    let rec = Recording::open(&path).unwrap();
+    let state = rec.checkpoint("prepared").unwrap();
+    let st = &rec.statics;
+    let particles = fields::state::particles(st, &state);
+    let branches = fields::state::branches(st, &state).expect("the checkpoint holds its contacts");
+    let top = particles.iter().map(|p| p.position[1] + p.radius).fold(0.0, f64::max);
+    let d = 2.0 * st.radius.iter().sum::<f64>() / st.radius.len() as f64;
+    let kernel = Kernel::Lucy { width: d };
+    let grid = Grid::covering(-4.0 - 2.0 * d, 4.0 + 2.0 * d, -2.0 * d, top + 2.0 * d, d / 2.0);
+    let f = coarse_grain(grid, kernel, &particles, &branches);
+    let g = 9.81;
+    let row = |j: usize, value: &dyn Fn(usize) -> f64| (0..grid.nx).map(|i| value(j * grid.nx + i)).sum::<f64>();
+    let row_mass: Vec<f64> = (0..grid.ny)
+        .map(|j| row(j, &|k| f.density[k]) * grid.cell * grid.cell)
+        .collect();
+    // The side walls' upward pull on the grains, spread by the same kernel
+    // from each contact point, as a "density" of force per unit area.
+    let walls = state.wall_contacts.as_ref().unwrap();
+    let pulls: Vec<fields::Particle> = (0..walls.len())
+        .filter(|&c| st.walls[walls.wall[c] as usize].name != "floor")
+        .map(|c| {
+            let (k, n) = (walls.disc[c] as usize, st.walls[walls.wall[c] as usize].normal);
+            fields::Particle {
+                position: [
+                    state.disc_position[2 * k] - st.radius[k] * n[0],
+                    state.disc_position[2 * k + 1],
+                ],
+                velocity: [0.0; 2],
+                // t = n rotated by +90°: its vertical part is n_x.
+                mass: walls.normal_force[c] * n[1] + walls.tangential_force[c] * n[0],
+                radius: 0.0,
+            }
+        })
+        .collect();
+    let pull = coarse_grain(grid, kernel, &pulls, &[]);
+    let row_held: Vec<f64> = (0..grid.ny)
+        .map(|j| row(j, &|k| pull.density[k]) * grid.cell * grid.cell)
+        .collect();
+    let mut checked = 0;
+    let mut worst: f64 = 0.0;
+    for j in 0..grid.ny {
+        let y = grid.centre(j * grid.nx)[1];
+        if y < 3.0 * d || y > top - 3.0 * d {
+            continue;
+        }
+        let sigma_yy = row(j, &|k| f.stress(k)[2]) * grid.cell;
+        let weight = g * (row_mass[j + 1..].iter().sum::<f64>() + 0.5 * row_mass[j]);
+        let held = row_held[j + 1..].iter().sum::<f64>() + 0.5 * row_held[j];
+        let error = (sigma_yy - (weight - held)) / weight;
+        worst = worst.max(error.abs());
+        assert!(
+            error.abs() < 0.02,
+            "y = {y:.2}: ∫σ_yy dx = {sigma_yy:.3}, weight {weight:.3}, walls hold {held:.3}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 10, "{checked} rows checked");
+    let mid = (0..grid.len())
+        .filter(|&k| {
+            let c = grid.centre(k);
+            c[0].abs() < 2.0 && (c[1] - 0.5 * top).abs() < 0.5 * d
+        })
+        .map(|k| f.stress(k))
+        .fold([0.0; 3], |a, s| [a[0] + s[0], a[1] + s[1], a[2] + s[2]]);
+    eprintln!(
+        "settled column: {checked} rows, worst balance error {worst:.2e}; σ_xx/σ_yy at mid-height {:.3}",
+        mid[0] / mid[2]
+    );
+}
