@@ -95,3 +95,87 @@ fn a_settled_column_carries_its_weight() {
         mid[0] / mid[2]
     );
 }
+
+/// `analyze fields`' file round-trips the fields of the frames it was
+/// given (exactly: the file holds what the coarse-graining computed), says
+/// how it was made, and a recording without contacts is refused naming
+/// the setting that records them.
+#[test]
+fn the_field_file_holds_the_computed_fields() {
+    let dir = std::env::temp_dir().join(format!("analyze-fieldfile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let record = |name: &str, contacts: bool| {
+        let path = dir.join(name);
+        let text = "seed = 5\n[column]\ngrains = 120\nhalf_width = 3.0\n[preparation]\nduration = 1.5\n\
+                    [collapse]\nduration = 0.3\n";
+        let sets = [
+            "run.threads=1".to_string(),
+            format!("record.collapse.contacts={contacts}"),
+        ];
+        let scene = sim::run::scene::Scene::parse(text, "fields", &sets).unwrap();
+        let mut column = sim::run::column::Column::new(scene).unwrap();
+        let mut r =
+            sim::run::recorder::Recorder::start(&path, &column, None, Arc::new(AtomicBool::new(false))).unwrap();
+        column.run(&mut r).unwrap();
+        r.finish(Status::Completed, &column.world, RunSummary::default())
+            .unwrap();
+        Recording::open(&path).unwrap()
+    };
+    let rec = record("with.h5", true);
+    let frames: Vec<usize> = (0..rec.frames()).filter(|&k| rec.phases[k] == 1).collect();
+    let kernel = Kernel::Gaussian { width: 0.6 };
+    let out = dir.join("with-fields.h5");
+    let grid = fields::file::write(&rec, &frames, kernel, 0.3, &out).unwrap();
+    let file = schemas::fields::FieldFile::open(&out).unwrap();
+    assert_eq!((file.grid.nx, file.grid.ny, file.grid.cell), (grid.nx, grid.ny, 0.3));
+    assert_eq!(file.times.len(), frames.len());
+    assert_eq!(file.text("kernel").unwrap(), "gaussian");
+    assert_eq!(file.number("kernel_width").unwrap(), 0.6);
+    assert_eq!(file.number("kernel_cutoff").unwrap(), kernel.cutoff());
+    let k = frames.len() - 1;
+    let state = rec.frame(frames[k], true).unwrap();
+    let again = coarse_grain(
+        grid,
+        kernel,
+        &fields::state::particles(&rec.statics, &state),
+        &fields::state::branches(&rec.statics, &state).unwrap(),
+    );
+    assert_eq!(file.times[k], state.time);
+    assert_eq!(file.field("density", k).unwrap(), again.density);
+    assert_eq!(
+        file.field("contact_stress", k).unwrap(),
+        again.contact_stress.as_flattened()
+    );
+    let pressure = file.field("pressure", k).unwrap();
+    let friction = file.field("friction", k).unwrap();
+    for c in 0..grid.len() {
+        let (p, tau) = fields::pressure_and_shear(again.stress(c));
+        assert_eq!(pressure[c], p);
+        assert!(p <= 0.0 && friction[c].is_nan() || friction[c] == tau / p);
+    }
+    assert!(!schemas::partial_path(&out).exists());
+    // schemas/LAYOUT.md's table of field files lists exactly the fields written.
+    let layout = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../schemas/LAYOUT.md")).unwrap();
+    let table = &layout[layout.find("## Field files").expect("the section")..];
+    let mut documented: Vec<String> = table
+        .lines()
+        .filter(|l| l.starts_with("| `fields/"))
+        .flat_map(|l| {
+            l.split('|')
+                .nth(1)
+                .unwrap()
+                .split(',')
+                .map(|n| n.trim().trim_matches('`').to_string())
+        })
+        .map(|n| n.trim_start_matches("fields/").to_string())
+        .collect();
+    documented.sort();
+    let mut names = file.names().unwrap();
+    names.sort();
+    assert_eq!(names, documented, "fields written against schemas/LAYOUT.md");
+
+    let without = record("without.h5", false);
+    let frames: Vec<usize> = (0..without.frames()).filter(|&k| without.phases[k] == 1).collect();
+    let e = fields::file::write(&without, &frames, kernel, 0.3, &dir.join("without-fields.h5")).unwrap_err();
+    assert!(e.to_string().contains("record.collapse.contacts"), "{e}");
+}

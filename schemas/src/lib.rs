@@ -3,6 +3,7 @@
 //! ([`frame`]), the writer used by `sim` ([`writer`]), the typed reader used
 //! by `analyze` ([`reader`]) and the ParaView sidecars ([`xdmf`]).
 
+pub mod fields;
 pub mod frame;
 pub mod layout;
 pub mod reader;

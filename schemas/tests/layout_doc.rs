@@ -36,9 +36,11 @@ fn walk(file: &hdf5::File, group: &str, out: &mut BTreeMap<String, String>) {
     }
 }
 
-/// Rows of LAYOUT.md's tables: first column `path`, fourth the unit.
+/// Rows of LAYOUT.md's tables of the recording (those before its section
+/// on field files): first column `path`, fourth the unit.
 fn documented() -> BTreeMap<String, String> {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/LAYOUT.md")).unwrap();
+    let text = &text[..text.find("## Field files").unwrap_or(text.len())];
     let mut rows = BTreeMap::new();
     for line in text.lines().filter(|l| l.starts_with("| `")) {
         let cells: Vec<&str> = line.split('|').skip(1).map(str::trim).collect();

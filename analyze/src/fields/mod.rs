@@ -17,6 +17,7 @@
 //! Stresses are positive in compression. Lengths in L, ρ in M/L², stresses
 //! in M/T² (force per unit length, 2D).
 
+pub mod file;
 pub mod kernel;
 pub mod state;
 

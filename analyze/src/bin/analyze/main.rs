@@ -39,6 +39,10 @@ enum Command {
     /// Rod orientation: nematic order S(t) with its director, overall and in the flowing layer,
     /// alignment with the floor, the distribution of axes.
     Orientation(per_run::OrientationArgs),
+    /// Continuum fields by coarse-graining (Gaussian or Lucy kernel) on a grid at chosen frames:
+    /// density, packing fraction, velocity, kinetic and contact stress, pressure, shear stress,
+    /// strain rate, inertial number and μ_eff = τ/p, to an HDF5 field file. Needs the contacts.
+    Fields(per_run::FieldsArgs),
     /// The study report of a sweep folder: geometry, runout and final-height tables, fits per
     /// N_l, μ and law (from the fit and from the seeds' scatter), the published 2D laws beside them,
     /// figures (runout, H∞, profiles, failure angle, detachment, rod order), energy closure.
@@ -65,6 +69,7 @@ fn main() -> ExitCode {
         Command::Snapshot(c) => c.run(),
         Command::Profile(c) => PerRun::run(c),
         Command::Failure(c) => PerRun::run(c),
+        Command::Fields(c) => PerRun::run(c),
         Command::Detachment(c) => PerRun::run(c),
         Command::Orientation(c) => PerRun::run(c),
         Command::Energy(c) => PerRun::run(c),

@@ -496,3 +496,79 @@ impl SnapshotArgs {
         Ok(())
     }
 }
+
+/// Which coarse-graining kernel `analyze fields` uses.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum KernelChoice {
+    /// Gaussian of standard deviation --width, cut off at three widths.
+    Gaussian,
+    /// Lucy's polynomial of support two widths.
+    Lucy,
+}
+
+/// The arguments of `analyze fields`.
+#[derive(clap::Args, Clone)]
+pub struct FieldsArgs {
+    /// Recorded runs (HDF5) with their contacts; with several, each is analysed in turn.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    #[command(flatten)]
+    frames: FrameChoice,
+    /// Grid cell (length; the run's mean disc diameter by default).
+    #[arg(long)]
+    cell: Option<f64>,
+    #[arg(long, value_enum, default_value_t = KernelChoice::Gaussian)]
+    kernel: KernelChoice,
+    /// Kernel width (length; the run's mean disc diameter by default).
+    #[arg(long)]
+    width: Option<f64>,
+    /// Field file (HDF5); default <run>-fields.h5 beside the recording.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+impl PerRun for FieldsArgs {
+    fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn for_file(&self, f: &Path) -> Self {
+        FieldsArgs {
+            files: vec![f.to_path_buf()],
+            output: suffixed(&self.output, f),
+            ..self.clone()
+        }
+    }
+
+    fn run_one(self) -> anyhow::Result<()> {
+        let file = one(self.files);
+        for (name, value) in [("--cell", self.cell), ("--width", self.width)] {
+            if let Some(v) = value {
+                anyhow::ensure!(v > 0.0 && v.is_finite(), "{name} must be a length > 0, not {v}");
+            }
+        }
+        let rec = Recording::open(&file)?;
+        let frames = self.frames.frames(&rec)?;
+        let d = analyze::motion::RunScale::of(&rec)?.mean_diameter;
+        let width = self.width.unwrap_or(d);
+        let kernel = match self.kernel {
+            KernelChoice::Gaussian => analyze::fields::Kernel::Gaussian { width },
+            KernelChoice::Lucy => analyze::fields::Kernel::Lucy { width },
+        };
+        let output = self.output.unwrap_or_else(|| {
+            let stem = file.file_stem().unwrap_or_default().to_string_lossy();
+            file.with_file_name(format!("{stem}-fields.h5"))
+        });
+        let grid = analyze::fields::file::write(&rec, &frames, kernel, self.cell.unwrap_or(d), &output)?;
+        println!(
+            "{} frames of fields on {} × {} cells of {} ({} kernel of width {width}): {}",
+            frames.len(),
+            grid.nx,
+            grid.ny,
+            grid.cell,
+            kernel.name(),
+            output.display()
+        );
+        Ok(())
+    }
+}
