@@ -7,6 +7,11 @@ use std::sync::atomic::AtomicBool;
 use analyze::fields::{self, Grid, Kernel, coarse_grain};
 use schemas::{Recording, RunSummary, Status};
 
+/// The tests here run one at a time: pvpython, started by one, inherits
+/// (by fork) the descriptors of files another has open for writing, and
+/// with them HDF5's lock on those files until it exits.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// In the settled column, at every height y away from the floor and the
 /// free surface (three mean diameters), the coarse-grained σ_yy summed
 /// across the row, ∫ σ_yy dx, carries the weight of the grains above y
@@ -15,6 +20,7 @@ use schemas::{Recording, RunSummary, Status};
 /// spread by the same kernel). σ_xx/σ_yy at mid-height is printed (1.17).
 #[test]
 fn a_settled_column_carries_its_weight() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("analyze-fields-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("settled.h5");
@@ -98,10 +104,12 @@ fn a_settled_column_carries_its_weight() {
 
 /// `analyze fields`' file round-trips the fields of the frames it was
 /// given (exactly: the file holds what the coarse-graining computed), says
-/// how it was made, and a recording without contacts is refused naming
-/// the setting that records them.
+/// how it was made, ParaView opens its two sidecars (pvpython), and a
+/// recording without contacts is refused naming the setting that records
+/// them.
 #[test]
 fn the_field_file_holds_the_computed_fields() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("analyze-fieldfile-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let record = |name: &str, contacts: bool| {
@@ -173,6 +181,39 @@ fn the_field_file_holds_the_computed_fields() {
     let mut names = file.names().unwrap();
     names.sort();
     assert_eq!(names, documented, "fields written against schemas/LAYOUT.md");
+
+    // ParaView opens both sidecars: times, the grid in the x–y plane, a value.
+    let density = file.field("density", k).unwrap();
+    let peak = (0..density.len())
+        .max_by(|&a, &b| density[a].total_cmp(&density[b]))
+        .unwrap();
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/python/check_fields_paraview.py");
+    let pv = std::process::Command::new("pvpython")
+        .arg("--force-offscreen-rendering")
+        .arg(script)
+        .arg(std::fs::canonicalize(&out).unwrap())
+        .args([
+            frames.len().to_string(),
+            grid.nx.to_string(),
+            grid.ny.to_string(),
+            format!("{:e}", grid.x0),
+            format!("{:e}", grid.y0),
+            format!("{:e}", grid.cell),
+            k.to_string(),
+            peak.to_string(),
+            format!("{:e}", density[peak]),
+        ])
+        .output()
+        .expect("pvpython (Debian's python3-paraview, installed by tests/setup.sh)");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&pv.stdout),
+        String::from_utf8_lossy(&pv.stderr)
+    );
+    assert!(
+        pv.status.success() && text.matches("check_fields_paraview: ").count() == 2,
+        "{text}"
+    );
 
     let without = record("without.h5", false);
     let frames: Vec<usize> = (0..without.frames()).filter(|&k| without.phases[k] == 1).collect();

@@ -236,3 +236,92 @@ impl FieldFile {
         self.file.attr(name)?.read_scalar::<f64>()
     }
 }
+
+/// The two ParaView sidecars of a field file (`.xdmf` for the Xdmf3
+/// reader, `.xdmf2` for the legacy one, as for recordings): a temporal
+/// collection of grids (one node thick along z, so that ParaView puts them
+/// in the x–y plane) whose nodes are the cell centres, every field a
+/// node attribute, vectors and tensors as one scalar per component
+/// (`velocity_x`, `stress_xy`, …).
+pub fn write_sidecars(h5: &Path, grid: FieldGrid, times: &[f64], fields: &[(&str, usize)]) -> std::io::Result<()> {
+    let (xdmf3, xdmf2) = crate::xdmf::sidecar_paths(h5);
+    let name = h5.file_name().unwrap_or_default().to_string_lossy().into_owned();
+    for (path, pipe) in [(xdmf3, true), (xdmf2, false)] {
+        let text = sidecar_text(&name, grid, times, fields, pipe);
+        let partial = partial_path(&path);
+        std::fs::write(&partial, text)?;
+        std::fs::rename(&partial, &path)?;
+    }
+    Ok(())
+}
+
+fn component_names(components: usize) -> &'static [&'static str] {
+    match components {
+        1 => &[""],
+        2 => &["_x", "_y"],
+        _ => &["_xx", "_xy", "_yy"],
+    }
+}
+
+fn sidecar_text(file: &str, grid: FieldGrid, times: &[f64], fields: &[(&str, usize)], pipe: bool) -> String {
+    use std::fmt::Write as _;
+    let (nx, ny, frames) = (grid.nx, grid.ny, times.len());
+    let mut out = String::from(
+        "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n\
+         <Grid Name=\"fields\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
+    );
+    for (k, t) in times.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "<Grid Name=\"frame {k}\" GridType=\"Uniform\">\n<Time Value=\"{t:e}\"/>\n\
+             <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"1 {ny} {nx}\"/>\n\
+             <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\
+             <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0 {:e} {:e}</DataItem>\
+             <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">1 {:e} {:e}</DataItem>\
+             </Geometry>",
+            grid.y0 + 0.5 * grid.cell,
+            grid.x0 + 0.5 * grid.cell,
+            grid.cell,
+            grid.cell
+        );
+        for &(field, components) in fields {
+            for (c, suffix) in component_names(components).iter().enumerate() {
+                let (start, shape) = if components == 1 {
+                    (format!("{k} 0 0"), format!("{frames} {ny} {nx}"))
+                } else {
+                    (format!("{k} 0 0 {c}"), format!("{frames} {ny} {nx} {components}"))
+                };
+                let rank = if components == 1 { 3 } else { 4 };
+                let ones = vec!["1"; rank].join(" ");
+                let count = if components == 1 {
+                    format!("1 {ny} {nx}")
+                } else {
+                    format!("1 {ny} {nx} 1")
+                };
+                let _ = write!(
+                    out,
+                    "<Attribute Name=\"{field}{suffix}\" AttributeType=\"Scalar\" Center=\"Node\">"
+                );
+                if pipe {
+                    let _ = write!(
+                        out,
+                        "<DataItem Dimensions=\"1 {ny} {nx}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">\
+                         {file}:/fields/{field}|{start}:{ones}:{count}:{shape}</DataItem>"
+                    );
+                } else {
+                    let _ = write!(
+                        out,
+                        "<DataItem ItemType=\"HyperSlab\" Dimensions=\"1 {ny} {nx}\" Type=\"HyperSlab\">\
+                         <DataItem Dimensions=\"3 {rank}\" Format=\"XML\">{start} {ones} {count}</DataItem>\
+                         <DataItem Dimensions=\"{shape}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">\
+                         {file}:/fields/{field}</DataItem></DataItem>"
+                    );
+                }
+                out += "</Attribute>\n";
+            }
+        }
+        out += "</Grid>\n";
+    }
+    out += "</Grid>\n</Domain>\n</Xdmf>\n";
+    out
+}

@@ -3,13 +3,29 @@
 //! them (velocity, stress, pressure, shear stress, strain rate, shear rate,
 //! inertial number and effective friction μ_eff = τ/p).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rayon::prelude::*;
 use schemas::Recording;
 use schemas::fields::{Attribute, FieldGrid, FieldValues, FieldWriter};
 
 use super::{Fields, Grid, Kernel, coarse_grain, inertial_number, pressure_and_shear, shear_rate, state};
+
+/// The fields of a field file with their components, as written.
+const FIELDS: [(&str, usize); 12] = [
+    ("density", 1),
+    ("packing_fraction", 1),
+    ("velocity", 2),
+    ("kinetic_stress", 3),
+    ("contact_stress", 3),
+    ("stress", 3),
+    ("pressure", 1),
+    ("shear_stress", 1),
+    ("strain_rate", 3),
+    ("shear_rate", 1),
+    ("inertial_number", 1),
+    ("friction", 1),
+];
 
 /// Frames coarse-grained at once (in parallel) before they are written.
 const BATCH: usize = 8;
@@ -130,7 +146,10 @@ pub fn write(rec: &Recording, frames: &[usize], kernel: Kernel, cell: f64, out: 
             )?;
         }
     }
-    let _: PathBuf = writer.finish()?;
+    let path = writer.finish()?;
+    let file = schemas::fields::FieldFile::open(&path)?;
+    let names: Vec<(&str, usize)> = FIELDS.to_vec();
+    schemas::fields::write_sidecars(&path, file.grid, &file.times, &names)?;
     Ok(grid)
 }
 
