@@ -228,14 +228,16 @@ fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
 }
 
 /// The ticks of [`log_axis`]: (1, 2 and 5 times each power of ten, the
-/// other multiples) inside lo..=hi.
+/// other multiples) inside lo..=hi; over more than three decades, where
+/// those labels would crowd, only the powers of ten are labelled.
 fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let labelled: &[i32] = if hi / lo > 2e3 { &[1] } else { &[1, 2, 5] };
     let (mut bold, mut light) = (Vec::new(), Vec::new());
     for k in lo.log10().floor() as i32..=hi.log10().ceil() as i32 {
         for m in 1..10 {
             let v = m as f64 * 10f64.powi(k);
             if (lo..=hi).contains(&v) {
-                if [1, 2, 5].contains(&m) { &mut bold } else { &mut light }.push(v);
+                if labelled.contains(&m) { &mut bold } else { &mut light }.push(v);
             }
         }
     }
@@ -453,5 +455,9 @@ mod tests {
             "3, 4, 6, 7, 8 and 9 of two decades (30 is out): {light:?}"
         );
         assert!(light.iter().all(|v| decade_label(*v).is_empty()));
+        // Over six decades only the decades are labelled.
+        let (bold, _) = log_ticks(decade_below(1e-5), 2.0);
+        let labels: Vec<String> = bold.iter().map(|v| decade_label(*v)).collect();
+        assert_eq!(labels.len(), 6, "{labels:?}");
     }
 }

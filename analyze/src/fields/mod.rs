@@ -19,6 +19,7 @@
 
 pub mod file;
 pub mod kernel;
+pub mod rheology;
 pub mod state;
 
 pub use kernel::Kernel;

@@ -525,6 +525,13 @@ pub struct FieldsArgs {
     /// Field file (HDF5); default <run>-fields.h5 beside the recording.
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// Fit μ(I) = μs + (μ2 − μs)/(1 + I0/I) to μ_eff against I over the dense, sheared cells of
+    /// every frame and draw them with the fit (.png or .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    mu_of_i: Option<PathBuf>,
+    /// Cells denser than this packing fraction enter the μ(I) fit.
+    #[arg(long, default_value_t = 0.5)]
+    min_packing: f64,
 }
 
 impl PerRun for FieldsArgs {
@@ -536,12 +543,18 @@ impl PerRun for FieldsArgs {
         FieldsArgs {
             files: vec![f.to_path_buf()],
             output: suffixed(&self.output, f),
+            mu_of_i: suffixed(&self.mu_of_i, f),
             ..self.clone()
         }
     }
 
     fn run_one(self) -> anyhow::Result<()> {
         let file = one(self.files);
+        anyhow::ensure!(
+            (0.0..1.0).contains(&self.min_packing),
+            "--min-packing must be in [0, 1), not {}",
+            self.min_packing
+        );
         for (name, value) in [("--cell", self.cell), ("--width", self.width)] {
             if let Some(v) = value {
                 anyhow::ensure!(v > 0.0 && v.is_finite(), "{name} must be a length > 0, not {v}");
@@ -569,6 +582,49 @@ impl PerRun for FieldsArgs {
             kernel.name(),
             output.display()
         );
+        if let Some(plot) = &self.mu_of_i {
+            let fields = schemas::fields::FieldFile::open(&output)?;
+            let points = analyze::fields::rheology::points(&fields, self.min_packing)?;
+            let fit = analyze::fields::rheology::fit(&points).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: {} dense, sheared cells (packing fraction > {}): too few for a μ(I) fit",
+                    output.display(),
+                    points.len(),
+                    self.min_packing
+                )
+            })?;
+            println!(
+                "μ(I) over {} cells: μs = {:.4} ± {:.4}, μ2 = {:.4} ± {:.4}, I0 = {:.4} ± {:.4}, rms residual {:.4}",
+                fit.points, fit.mu_s, fit.mu_s_se, fit.mu_2, fit.mu_2_se, fit.i0, fit.i0_se, fit.rms
+            );
+            // At most 20 000 of the cells drawn, evenly picked; all of them fitted.
+            let step = points.len().div_ceil(20_000).max(1);
+            let lo = points.iter().map(|p| p.0).fold(f64::MAX, f64::min);
+            let hi = points.iter().map(|p| p.0).fold(0.0, f64::max);
+            let curve = (0..200)
+                .map(|k| {
+                    let i = lo * (hi / lo).powf(k as f64 / 199.0);
+                    (i, fit.at(i))
+                })
+                .collect();
+            analyze::plot::scatter_chart(
+                plot,
+                "effective friction against inertial number",
+                ("I = |γ̇|·d̄/sqrt(p/ρ_s)", "μ_eff = τ/p"),
+                true,
+                &[
+                    analyze::plot::Series {
+                        name: format!("{} dense, sheared cells", points.len()),
+                        points: points.iter().step_by(step).copied().collect(),
+                    },
+                    analyze::plot::Series {
+                        name: format!("μ(I): μs = {:.3}, μ2 = {:.3}, I0 = {:.3}", fit.mu_s, fit.mu_2, fit.i0),
+                        points: curve,
+                    },
+                ],
+            )?;
+            println!("wrote {}", plot.display());
+        }
         Ok(())
     }
 }
