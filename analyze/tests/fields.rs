@@ -133,7 +133,8 @@ fn the_field_file_holds_the_computed_fields() {
     let frames: Vec<usize> = (0..rec.frames()).filter(|&k| rec.phases[k] == 1).collect();
     let kernel = Kernel::Gaussian { width: 0.6 };
     let out = dir.join("with-fields.h5");
-    let grid = fields::file::write(&rec, &frames, kernel, 0.3, &out).unwrap();
+    let groups: Vec<Vec<usize>> = frames.iter().map(|&k| vec![k]).collect();
+    let grid = fields::file::write(&rec, &groups, kernel, 0.3, &out).unwrap();
     let file = schemas::fields::FieldFile::open(&out).unwrap();
     assert_eq!((file.grid.nx, file.grid.ny, file.grid.cell), (grid.nx, grid.ny, 0.3));
     assert_eq!(file.times.len(), frames.len());
@@ -182,6 +183,30 @@ fn the_field_file_holds_the_computed_fields() {
     names.sort();
     assert_eq!(names, documented, "fields written against schemas/LAYOUT.md");
 
+    // Averaged over the first two frames: the arithmetic mean of their
+    // fields (exactly, up to one rounding), at the mean of their times.
+    let pair = vec![frames[0], frames[1]];
+    let averaged = dir.join("averaged-fields.h5");
+    let pair_grid = fields::file::write(&rec, std::slice::from_ref(&pair), kernel, 0.3, &averaged).unwrap();
+    let mean_file = schemas::fields::FieldFile::open(&averaged).unwrap();
+    let each: Vec<fields::Fields> = pair
+        .iter()
+        .map(|&j| {
+            let s = rec.frame(j, true).unwrap();
+            let b = fields::state::branches(&rec.statics, &s).unwrap();
+            coarse_grain(pair_grid, kernel, &fields::state::particles(&rec.statics, &s), &b)
+        })
+        .collect();
+    assert!(each[0].density != each[1].density, "two different states");
+    assert_eq!(mean_file.times, vec![0.5 * (rec.times[pair[0]] + rec.times[pair[1]])]);
+    let rho = mean_file.field("density", 0).unwrap();
+    for (c, got) in rho.iter().enumerate() {
+        let want = 0.5 * (each[0].density[c] + each[1].density[c]);
+        assert!(
+            (got - want).abs() <= 1e-15 * want.abs().max(1e-300),
+            "cell {c}: {got} against {want}"
+        );
+    }
     // ParaView opens both sidecars: times, the grid in the x–y plane, a value.
     let density = file.field("density", k).unwrap();
     let peak = (0..density.len())
@@ -217,6 +242,7 @@ fn the_field_file_holds_the_computed_fields() {
 
     let without = record("without.h5", false);
     let frames: Vec<usize> = (0..without.frames()).filter(|&k| without.phases[k] == 1).collect();
-    let e = fields::file::write(&without, &frames, kernel, 0.3, &dir.join("without-fields.h5")).unwrap_err();
+    let groups: Vec<Vec<usize>> = frames.iter().map(|&k| vec![k]).collect();
+    let e = fields::file::write(&without, &groups, kernel, 0.3, &dir.join("without-fields.h5")).unwrap_err();
     assert!(e.to_string().contains("record.collapse.contacts"), "{e}");
 }

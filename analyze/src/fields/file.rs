@@ -30,14 +30,17 @@ const FIELDS: [(&str, usize); 12] = [
 /// Frames coarse-grained at once (in parallel) before they are written.
 const BATCH: usize = 8;
 
-/// Coarse-grains `frames` of `rec` on cells of `cell` (L) with `kernel` and
-/// writes them to `out`; returns the grid. The grid covers every disc of
-/// every chosen frame with one cut-off to spare.
-pub fn write(rec: &Recording, frames: &[usize], kernel: Kernel, cell: f64, out: &Path) -> anyhow::Result<Grid> {
+/// Coarse-grains each group of frames of `rec` on cells of `cell` (L) with
+/// `kernel`, averaging the fields of a group's frames ([`Fields::mean`], at
+/// the mean of their times), and writes one frame per group to `out`;
+/// returns the grid. The grid covers every disc of every frame with one
+/// cut-off to spare.
+pub fn write(rec: &Recording, groups: &[Vec<usize>], kernel: Kernel, cell: f64, out: &Path) -> anyhow::Result<Grid> {
     let path = rec.path().display().to_string();
     let st = &rec.statics;
+    anyhow::ensure!(groups.iter().all(|g| !g.is_empty()), "{path}: an empty group of frames");
     let (mut x_max, mut y_max) = (0.0f64, 0.0f64);
-    for &k in frames {
+    for &k in groups.iter().flatten() {
         let f = rec.frame(k, false)?;
         for (d, r) in st.radius.iter().enumerate() {
             x_max = x_max.max(f.disc_position[2 * d].abs() + r);
@@ -77,20 +80,26 @@ pub fn write(rec: &Recording, frames: &[usize], kernel: Kernel, cell: f64, out: 
             ),
         ],
     )?;
-    for batch in frames.chunks(BATCH) {
+    let one = |k: usize| -> anyhow::Result<(f64, Fields)> {
+        let f = rec.frame(k, true)?;
+        let branches = state::branches(st, &f).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{path}: frame {k} (t = {}) holds no contacts, which the contact stress needs: \
+                 record them with record.collapse.contacts = true (record.preparation.contacts \
+                 for the preparation)",
+                f.time
+            )
+        })?;
+        Ok((f.time, coarse_grain(grid, kernel, &state::particles(st, &f), &branches)))
+    };
+    for batch in groups.chunks(BATCH) {
         let done: Vec<anyhow::Result<(f64, Fields)>> = batch
             .par_iter()
-            .map(|&k| {
-                let f = rec.frame(k, true)?;
-                let branches = state::branches(st, &f).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "{path}: frame {k} (t = {}) holds no contacts, which the contact stress needs: \
-                         record them with record.collapse.contacts = true (record.preparation.contacts \
-                         for the preparation)",
-                        f.time
-                    )
-                })?;
-                Ok((f.time, coarse_grain(grid, kernel, &state::particles(st, &f), &branches)))
+            .map(|group| {
+                let each = group.iter().map(|&k| one(k)).collect::<anyhow::Result<Vec<_>>>()?;
+                let t = each.iter().map(|e| e.0).sum::<f64>() / each.len() as f64;
+                let fields: Vec<Fields> = each.into_iter().map(|e| e.1).collect();
+                Ok((t, Fields::mean(&fields)))
             })
             .collect();
         for result in done {

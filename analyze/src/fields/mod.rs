@@ -203,6 +203,31 @@ pub fn coarse_grain(grid: Grid, kernel: Kernel, particles: &[Particle], branches
 }
 
 impl Fields {
+    /// The time average of fields on one grid: each of ρ, φ_A, p, σᵏ and σᶜ
+    /// averaged over the states (σᵏ as each state's, about each state's own
+    /// V), V then ⟨p⟩/⟨ρ⟩. One state gives itself back.
+    pub fn mean(states: &[Fields]) -> Fields {
+        let first = states.first().expect("at least one state");
+        if states.len() == 1 {
+            return first.clone();
+        }
+        let w = 1.0 / states.len() as f64;
+        let mut out = first.clone();
+        let n = out.grid.len();
+        for k in 0..n {
+            out.density[k] = w * states.iter().map(|s| s.density[k]).sum::<f64>();
+            out.packing[k] = w * states.iter().map(|s| s.packing[k]).sum::<f64>();
+            for c in 0..2 {
+                out.momentum[k][c] = w * states.iter().map(|s| s.momentum[k][c]).sum::<f64>();
+            }
+            for c in 0..3 {
+                out.kinetic_stress[k][c] = w * states.iter().map(|s| s.kinetic_stress[k][c]).sum::<f64>();
+                out.contact_stress[k][c] = w * states.iter().map(|s| s.contact_stress[k][c]).sum::<f64>();
+            }
+        }
+        out
+    }
+
     /// V = p/ρ (L/T); NaN where no mass is.
     pub fn velocity(&self, k: usize) -> [f64; 2] {
         let rho = self.density[k];

@@ -522,6 +522,10 @@ pub struct FieldsArgs {
     /// Kernel width (length; the run's mean disc diameter by default).
     #[arg(long)]
     width: Option<f64>,
+    /// Average each chosen frame's fields with those of every collapse frame within ±Δt/2 of it
+    /// (time; none by default).
+    #[arg(long, value_name = "DT")]
+    average: Option<f64>,
     /// Field file (HDF5); default <run>-fields.h5 beside the recording.
     #[arg(short, long)]
     output: Option<PathBuf>,
@@ -555,7 +559,11 @@ impl PerRun for FieldsArgs {
             "--min-packing must be in [0, 1), not {}",
             self.min_packing
         );
-        for (name, value) in [("--cell", self.cell), ("--width", self.width)] {
+        for (name, value) in [
+            ("--cell", self.cell),
+            ("--width", self.width),
+            ("--average", self.average),
+        ] {
             if let Some(v) = value {
                 anyhow::ensure!(v > 0.0 && v.is_finite(), "{name} must be a length > 0, not {v}");
             }
@@ -572,7 +580,19 @@ impl PerRun for FieldsArgs {
             let stem = file.file_stem().unwrap_or_default().to_string_lossy();
             file.with_file_name(format!("{stem}-fields.h5"))
         });
-        let grid = analyze::fields::file::write(&rec, &frames, kernel, self.cell.unwrap_or(d), &output)?;
+        let collapse: Vec<usize> = (0..rec.frames()).filter(|&k| rec.phases[k] == 1).collect();
+        let groups: Vec<Vec<usize>> = frames
+            .iter()
+            .map(|&k| match self.average {
+                Some(dt) => collapse
+                    .iter()
+                    .copied()
+                    .filter(|&j| (rec.times[j] - rec.times[k]).abs() <= 0.5 * dt)
+                    .collect(),
+                None => vec![k],
+            })
+            .collect();
+        let grid = analyze::fields::file::write(&rec, &groups, kernel, self.cell.unwrap_or(d), &output)?;
         println!(
             "{} frames of fields on {} × {} cells of {} ({} kernel of width {width}): {}",
             frames.len(),
