@@ -238,6 +238,12 @@ fn collapse_from_a_recorded_preparation_equals_the_one_go_run() {
     let o = c.output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("column.grains = 61"));
+    // Masses of another rule are refused, naming the key.
+    let mut c = sim(&scene, &dir.join("bad.h5"), &[LINEAR, "material.mass_shape=\"disc\""]);
+    c.arg("--from").arg(&one_go);
+    let o = c.output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("material.mass_shape = \"disc\""));
     // The output may not be the file the run starts from: it would be replaced.
     let before = std::fs::read(&one_go).unwrap();
     let mut c = sim(&scene, &one_go, &[LINEAR]);

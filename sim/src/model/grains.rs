@@ -30,6 +30,14 @@ pub enum MassShape {
 }
 
 impl MassShape {
+    /// The name a scene gives it (`material.mass_shape`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MassShape::Sphere => "sphere",
+            MassShape::Disc => "disc",
+        }
+    }
+
     pub fn mass(self, radius: f64, density: f64) -> f64 {
         match self {
             MassShape::Sphere => 4.0 / 3.0 * PI * radius * radius * radius * density,

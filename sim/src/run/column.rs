@@ -258,9 +258,11 @@ impl Column {
             let mass = Body::shaped(&radii, m.density, m.mass_shape).mass;
             if (mass - st.grain_mass[g]).abs() > 1e-12 * mass {
                 return Err(setup(format!(
-                    "material.density = {} (masses as {:?}) gives grain {g} a mass of {mass}, {file} \
-                     records {}: the packing was made with another density or material.mass_shape",
-                    m.density, m.mass_shape, st.grain_mass[g]
+                    "material.density = {} with material.mass_shape = \"{}\" gives grain {g} a mass of \
+                     {mass}, {file} records {}: the packing was made with another density or mass shape",
+                    m.density,
+                    m.mass_shape.name(),
+                    st.grain_mass[g]
                 )));
             }
             specs.push(GrainSpec {
