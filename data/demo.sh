@@ -18,4 +18,6 @@ echo "  out/small-deposit.png  the deposit at rest, force chains over the grains
 echo "  out/small-energy.png   the energy budget through the run"
 echo "  out/small.gif          the collapse, t = 0 to 6, chains drawn"
 echo "  out/small.xdmf         the recording in ParaView (Xdmf3 reader; out/small.xdmf2 for the legacy one)"
+echo "  python: target/venv/bin/python examples/python/plot_frame.py out/small.h5 --time 1 -o frame.png"
+echo "  pvpython examples/paraview/render.py out/small.xdmf -o paraview.png   (a ParaView picture)"
 echo "  analyze --help         what else can be read from out/small.h5"
