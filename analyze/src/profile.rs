@@ -60,29 +60,50 @@ pub fn choose_frames(rec: &Recording, times: &[f64], every: Option<f64>) -> Vec<
 /// whose times are negative, 1 the collapse): its first and last, the
 /// nearest to each of `times`, and one every `every` from its first.
 pub fn choose_phase_frames(rec: &Recording, phase: u8, times: &[f64], every: Option<f64>) -> Vec<usize> {
-    let of_phase: Vec<usize> = (0..rec.frames()).filter(|&k| rec.phases[k] == phase).collect();
+    let of_phase = phase_frames(rec, phase);
     let (Some(&first), Some(&last)) = (of_phase.first(), of_phase.last()) else {
         return Vec::new();
     };
-    let nearest = |t: f64| {
-        *of_phase
-            .iter()
-            .min_by(|&&a, &&b| (rec.times[a] - t).abs().total_cmp(&(rec.times[b] - t).abs()))
-            .expect("frames of the phase exist")
-    };
     let mut chosen = vec![first, last];
-    chosen.extend(times.iter().map(|&t| nearest(t)));
+    chosen.extend(nearest_of(rec, &of_phase, times));
     if let Some(dt) = every.filter(|d| *d > 0.0) {
         let end = rec.times[last];
         let mut t = rec.times[first];
+        let mut grid = Vec::new();
         while t <= end {
-            chosen.push(nearest(t));
+            grid.push(t);
             t += dt;
         }
+        chosen.extend(nearest_of(rec, &of_phase, &grid));
     }
     chosen.sort_unstable();
     chosen.dedup();
     chosen
+}
+
+/// The frames of `phase` nearest each of `times`, in frame order, each once.
+pub fn nearest_phase_frames(rec: &Recording, phase: u8, times: &[f64]) -> Vec<usize> {
+    let mut chosen = nearest_of(rec, &phase_frames(rec, phase), times);
+    chosen.sort_unstable();
+    chosen.dedup();
+    chosen
+}
+
+fn phase_frames(rec: &Recording, phase: u8) -> Vec<usize> {
+    (0..rec.frames()).filter(|&k| rec.phases[k] == phase).collect()
+}
+
+/// Among `frames`, the nearest to each of `times` (none when `frames` is empty).
+fn nearest_of(rec: &Recording, frames: &[usize], times: &[f64]) -> Vec<usize> {
+    times
+        .iter()
+        .filter_map(|&t| {
+            frames
+                .iter()
+                .min_by(|&&a, &&b| (rec.times[a] - t).abs().total_cmp(&(rec.times[b] - t).abs()))
+                .copied()
+        })
+        .collect()
 }
 
 /// Profiles of `frames` on a common span (the farthest disc edge of any).

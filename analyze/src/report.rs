@@ -480,9 +480,12 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     }
     anyhow::ensure!(
         !runs.is_empty(),
-        "{}: no completed recording to report on ({} left out)",
+        "{}: no completed recording to report on; left out:{}",
         dir.display(),
-        left_out.len()
+        left_out
+            .iter()
+            .map(|(f, why)| format!("\n  {f}: {why}"))
+            .collect::<String>()
     );
     let mut md = format!("# Column collapse: report of `{}`\n\n", dir.display());
     let distinct = |value: fn(&RunRow) -> f64| {

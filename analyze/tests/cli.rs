@@ -17,14 +17,39 @@ fn bad_files_and_options_are_named() {
     let text = d.join("notes.h5");
     std::fs::write(&text, "not a recording").unwrap();
     let text = text.to_str().unwrap();
-    for cmd in ["summary", "profile", "failure", "detachment", "orientation", "energy"] {
-        let (code, err) = analyze(&[cmd, text]);
-        assert_eq!(code, 2, "{cmd}: {err}");
+    let picture = d.join("p.png");
+    let picture = picture.to_str().unwrap();
+    let commands: [&[&str]; 9] = [
+        &["summary"],
+        &["profile"],
+        &["failure"],
+        &["detachment"],
+        &["orientation"],
+        &["energy"],
+        &["snapshot", "-o", picture],
+        &["movie", "-o", picture],
+        &["fields", "--times", "1"],
+    ];
+    for cmd in commands {
+        let (code, err) = analyze(&[cmd, &[text]].concat());
+        assert_eq!(code, 2, "{cmd:?}: {err}");
         assert!(
-            err.contains("notes.h5") && err.contains("not a readable HDF5 file"),
-            "{cmd}: {err}"
+            err.contains("notes.h5") && err.contains("not an HDF5 file"),
+            "{cmd:?}: {err}"
         );
     }
+    // A sweep folder with nothing readable: each file and its reason.
+    let sweep = d.join("sweep");
+    std::fs::create_dir_all(&sweep).unwrap();
+    std::fs::copy(text, sweep.join("run-0000.h5")).unwrap();
+    let (code, err) = analyze(&["report", sweep.to_str().unwrap()]);
+    assert!(
+        code == 2
+            && err.contains("no completed recording")
+            && err.contains("run-0000.h5: ")
+            && err.contains("not an HDF5 file"),
+        "{err}"
+    );
     let missing = d.join("missing.h5");
     let (code, err) = analyze(&["failure", missing.to_str().unwrap()]);
     assert!(

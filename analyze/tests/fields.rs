@@ -268,6 +268,36 @@ fn the_field_file_holds_the_computed_fields() {
     fields::file::write(&rec, &groups, kernel, 0.3, &prepared).unwrap();
     let times: Vec<f64> = chosen.iter().map(|&k| rec.times[k]).collect();
     assert_eq!(schemas::fields::FieldFile::open(&prepared).unwrap().times, times);
+    // On the command line, --times alone gives those frames only; with
+    // --every, the grid, the first and last frames, and the times.
+    let times_only = dir.join("times-only.h5");
+    let with_every = dir.join("times-every.h5");
+    for (args, out) in [
+        (&["--times", "0.1"][..], &times_only),
+        (&["--times", "0.1", "--every", "0.1"], &with_every),
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_analyze"))
+            .arg("fields")
+            .arg(dir.join("with.h5"))
+            .args(args)
+            .arg("-o")
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let nearest = analyze::profile::nearest_phase_frames(&rec, 1, &[0.1]);
+    assert_eq!(nearest.len(), 1);
+    assert_eq!(
+        schemas::fields::FieldFile::open(&times_only).unwrap().times,
+        vec![rec.times[nearest[0]]]
+    );
+    let gridded = analyze::profile::choose_phase_frames(&rec, 1, &[0.1], Some(0.1));
+    assert!(gridded.len() >= 3, "{gridded:?}");
+    assert_eq!(
+        schemas::fields::FieldFile::open(&with_every).unwrap().times,
+        gridded.iter().map(|&k| rec.times[k]).collect::<Vec<_>>()
+    );
     let chosen = analyze::profile::choose_phase_frames(&without, 0, &[], Some(0.5));
     let groups: Vec<Vec<usize>> = chosen.iter().map(|&k| vec![k]).collect();
     let e = fields::file::write(&without, &groups, kernel, 0.3, &dir.join("without-prep.h5")).unwrap_err();

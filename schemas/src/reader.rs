@@ -96,12 +96,30 @@ fn attr<T: H5Type>(loc: &Location, name: &str) -> Option<T> {
 }
 
 /// Why HDF5 could not open a file, in the reader's words: a lock held by
-/// another process (a `sim` still writing it) is not damage.
+/// another process (a `sim` still writing it) is not damage; a file shorter
+/// than its superblock says was cut short; one without the signature is not
+/// HDF5 at all.
 fn open_failure(hdf5_message: &str) -> String {
+    let number_after = |key: &str| -> Option<u64> {
+        let rest = &hdf5_message[hdf5_message.find(key)? + key.len()..];
+        let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        digits.parse().ok()
+    };
     if hdf5_message.contains("unable to lock file") {
         "being written by another process (sim still running?); wait for it, or read it live with \
          HDF5_USE_FILE_LOCKING=FALSE"
             .into()
+    } else if hdf5_message.contains("file signature not found") {
+        format!("not an HDF5 file (no HDF5 signature): {hdf5_message}")
+    } else if let (true, Some(size), Some(expected)) = (
+        hdf5_message.contains("truncated file"),
+        number_after("eof = "),
+        number_after("stored_eof = "),
+    ) {
+        format!(
+            "truncated: {size} bytes of the {expected} it should hold (an incomplete copy or download?): \
+             {hdf5_message}"
+        )
     } else {
         format!("not a readable HDF5 file (truncated or damaged?): {hdf5_message}")
     }

@@ -22,7 +22,12 @@ fn truncated_file_is_refused() {
     let bytes = std::fs::read(&path).unwrap();
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let e = open_err(&path);
-    assert!(e.contains("run.h5") && e.contains("not a readable HDF5 file"), "{e}");
+    let said = format!(
+        "truncated: {} bytes of the {} it should hold",
+        bytes.len() / 2,
+        bytes.len()
+    );
+    assert!(e.contains("run.h5") && e.contains(&said), "{e}");
 }
 
 #[test]
@@ -88,7 +93,7 @@ fn contacts_not_recorded_name_the_setting_and_other_files_are_refused() {
     );
     let text = path.with_extension("txt");
     std::fs::write(&text, "not hdf5").unwrap();
-    assert!(open_err(&text).contains("not a readable HDF5 file"));
+    assert!(open_err(&text).contains("not an HDF5 file (no HDF5 signature)"));
     assert!(open_err(&path.with_extension("nothing")).contains("no such file"));
 }
 

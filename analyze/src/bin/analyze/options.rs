@@ -46,18 +46,26 @@ impl MotionArgs {
 /// Which collapse frames a time-resolved command uses.
 #[derive(clap::Args, Clone)]
 pub struct FrameChoice {
-    /// The frames nearest these collapse times (comma-separated).
+    /// The frames nearest these times (comma-separated; only these unless --every is given too).
     #[arg(long, value_delimiter = ',')]
     times: Vec<f64>,
-    /// A frame every this much collapse time (T); first and last frames always.
-    #[arg(long, default_value_t = 0.5)]
-    every: f64,
+    /// A frame every this much time (T), the phase's first and last frames always; the default
+    /// (0.5) when --times is not given.
+    #[arg(long)]
+    every: Option<f64>,
 }
 
 impl FrameChoice {
+    /// The spacing of the frames' grid: --every, or 0.5 when neither option is given.
+    fn every(&self) -> Option<f64> {
+        self.every.or(self.times.is_empty().then_some(0.5))
+    }
+
     /// Checks the options, before any file is opened.
     pub fn check(&self) -> anyhow::Result<()> {
-        anyhow::ensure!(self.every > 0.0, "--every must be > 0, not {}", self.every);
+        if let Some(every) = self.every {
+            anyhow::ensure!(every > 0.0, "--every must be > 0, not {every}");
+        }
         Ok(())
     }
 
@@ -66,10 +74,14 @@ impl FrameChoice {
     }
 
     /// The frames chosen among those of `phase` (0 the preparation, its
-    /// times negative; 1 the collapse).
+    /// times negative; 1 the collapse): nearest --times, or every --every
+    /// with the first and last, or both.
     pub fn frames_of(&self, rec: &Recording, phase: u8) -> anyhow::Result<Vec<usize>> {
         self.check()?;
-        let frames = analyze::profile::choose_phase_frames(rec, phase, &self.times, Some(self.every));
+        let frames = match self.every() {
+            Some(every) => analyze::profile::choose_phase_frames(rec, phase, &self.times, Some(every)),
+            None => analyze::profile::nearest_phase_frames(rec, phase, &self.times),
+        };
         anyhow::ensure!(
             !frames.is_empty(),
             "{}: {}",
