@@ -1,60 +1,14 @@
 //! The summary on a synthetic file with known answers, and end to end on a
 //! small recorded collapse.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+mod common;
+
 use analyze::summary::{FrontOptions, summarize, summarize_at};
+use common::{dir, synthetic};
 use schemas::*;
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("analyze-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// A deposit of 20 touching discs (r = 0.3) on the floor from x = −6 to
-/// 5.4, a second layer over the middle ten, and a lone disc at x = 12.
-fn synthetic() -> (StaticData, Frame) {
-    let mut x: Vec<(f64, f64)> = (0..20).map(|k| (-6.0 + 0.6 * k as f64, 0.3)).collect();
-    x.extend((0..10).map(|k| (-3.0 + 0.6 * k as f64, 0.8)));
-    x.push((12.0, 0.3));
-    let n = x.len();
-    let st = StaticData {
-        discs_per_grain: 1,
-        radius: vec![0.3; n],
-        disc_mass: vec![0.9; n],
-        grain: (0..n as u32).collect(),
-        body_offset: vec![0.0; n],
-        grain_mass: vec![0.9; n],
-        grain_inertia: vec![0.03; n],
-        walls: vec![WallInfo {
-            name: "floor".into(),
-            normal: [0.0, 1.0],
-            offset: 0.0,
-        }],
-    };
-    let pos: Vec<f64> = x.iter().flat_map(|&(a, b)| [a, b]).collect();
-    let f = Frame {
-        step: 10,
-        time: 5.0,
-        phase: 1,
-        disc_position: pos.clone(),
-        disc_velocity: vec![0.0; 2 * n],
-        grain_position: pos,
-        grain_velocity: vec![0.0; 2 * n],
-        grain_orientation: vec![0.0; n],
-        grain_angular_velocity: vec![0.0; n],
-        grain_force: vec![0.0; 2 * n],
-        grain_torque: vec![0.0; n],
-        walls_active: vec![1],
-        observables: Observables::default(),
-        contacts: None,
-        wall_contacts: None,
-    };
-    (st, f)
-}
 
 #[test]
 fn synthetic_deposit_gives_its_runout_front_and_height() {
@@ -226,61 +180,5 @@ fn force_chains_join_the_centres_and_the_wall_contact_points() {
     w.finish(&Status::Completed).unwrap();
     let e = analyze::snapshot::force_chains(&Recording::open(&bare).unwrap(), 0).unwrap_err();
     assert!(e.to_string().contains("record.collapse.contacts"), "{e}");
-    std::fs::remove_dir_all(d).ok();
-}
-
-/// `movie` writes one GIF frame per chosen frame, at the requested width
-/// and frame rate (delay in hundredths of a second), under a partial name
-/// until complete; an unknown movie type is refused by name.
-#[test]
-fn a_movie_holds_one_frame_per_chosen_frame() {
-    let (st, f) = synthetic();
-    let d = dir("movie");
-    let path = d.join("run.h5");
-    let opts = WriteOptions {
-        sidecars: false,
-        ..WriteOptions::default()
-    };
-    let mut w = Writer::create(&path, &st, &Provenance::default(), opts).unwrap();
-    for k in 0..3 {
-        let mut g = f.clone();
-        g.step = 10 + k;
-        g.time = 5.0 + k as f64;
-        g.disc_position[0] += 0.1 * k as f64;
-        w.append(&g).unwrap();
-    }
-    w.finish(&Status::Completed).unwrap();
-    let rec = Recording::open(&path).unwrap();
-    let gif = d.join("run.gif");
-    analyze::snapshot::movie(
-        &rec,
-        &[0, 1, 2],
-        &gif,
-        (analyze::snapshot::Colour::Grain, false),
-        4.0,
-        400,
-    )
-    .unwrap();
-    assert!(!schemas::partial_path(&gif).exists());
-    let mut options = gif::DecodeOptions::new();
-    options.set_color_output(gif::ColorOutput::RGBA);
-    let mut decoder = options.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
-    assert_eq!(decoder.width(), 400);
-    let mut frames = 0;
-    while let Some(frame) = decoder.read_next_frame().unwrap() {
-        assert_eq!(frame.delay, 25, "1/4 s a frame");
-        frames += 1;
-    }
-    assert_eq!(frames, 3);
-    let e = analyze::snapshot::movie(
-        &rec,
-        &[0],
-        &d.join("run.avi"),
-        (analyze::snapshot::Colour::Grain, false),
-        4.0,
-        400,
-    )
-    .unwrap_err();
-    assert!(e.to_string().contains("use .gif or .mp4"), "{e}");
     std::fs::remove_dir_all(d).ok();
 }
