@@ -13,6 +13,7 @@
 
 pub mod damping;
 pub mod law;
+pub mod rolling;
 pub mod tangential;
 
 use law::ElasticLaw;

@@ -1,0 +1,236 @@
+//! Rolling resistance (not in the study's model; issue "rolling
+//! resistance"): a torque M_r on the first body of a contact (−M_r on the
+//! second) that resists their relative rolling rate ω_r = ω_i − ω_j (a
+//! wall's ω is zero), capped at μ_r·R_r·|F_n| with the rolling radius
+//! R_r = r_i·r_j/(r_i + r_j) (r_i against a wall). Two models of Ai, Chen,
+//! Rotter & Ooi (2011, Powder Technol. 206, 269), written once here:
+//!
+//! - [`epsd`], their "type C" elastic–plastic spring–dashpot (LAMMPS's
+//!   `rolling sds`): a rolling spring θ_r (rad) accumulates ω_r·dt, the
+//!   trial torque is −k_r·θ_r − C_r·ω_r, and where it exceeds the cap the
+//!   torque is the cap and θ_r is cut back so that spring and dashpot give
+//!   it (as LAMMPS cuts its rolling spring). k_r = 2.25·k_n·μ_r²·R_r²
+//!   (Iwashita & Oda 1998, the choice of Ai et al.); C_r a fraction η_r of
+//!   the critical 2·sqrt(I_r·k_r) (Ai et al. take η_r = 0.3).
+//! - [`constant`], their "type A": M_r = −μ_r·R_r·|F_n|·sign(ω_r), full
+//!   strength whatever the rate; it reverses every step once a grain is
+//!   nearly at rest (the known chatter), and never holds a grain still
+//!   against a steady torque.
+//!
+//! The same capped spring–dashpot, with the tangential spring's constants,
+//! is the tangential damping of [`super::tangential`].
+
+/// A spring–dashpot with a Coulomb-like cap after one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CappedSpring {
+    /// The generalised force −k·s − c·rate, or the cap with its sign.
+    pub force: f64,
+    /// s after the step; zero when the contact is open.
+    pub spring: f64,
+    /// The trial force exceeded the cap.
+    pub capped: bool,
+}
+
+/// The spring `old` advanced by `increment` (rate·dt) at `rate`, stiffness
+/// `stiffness`, dashpot `damping`, under the cap `cap` (≥ 0): the trial
+/// force −k·(s + increment) − c·rate; beyond the cap the force is the cap
+/// with the trial's sign and the spring is set so that −k·s − c·rate gives
+/// it. Branch-free. With `damping` = 0 it is the tangential spring's
+/// [`super::tangential::advance`], to the bit.
+#[inline(always)]
+pub fn capped_spring(
+    old: f64,
+    increment: f64,
+    rate: f64,
+    cap: f64,
+    stiffness: f64,
+    damping: f64,
+    touching: bool,
+) -> CappedSpring {
+    let trial_spring = old + increment;
+    let dashpot = damping * rate;
+    let trial = -stiffness * trial_spring - dashpot;
+    let capped = trial.abs() > cap;
+    let force = if capped { cap * trial.signum() } else { trial };
+    let spring = if capped {
+        -(force + dashpot) / stiffness
+    } else {
+        trial_spring
+    };
+    CappedSpring {
+        force,
+        spring: if touching { spring } else { 0.0 },
+        capped,
+    }
+}
+
+/// The energy a [`capped_spring`] step dissipated (energy): the work the
+/// relative motion did against the force, −force·increment, less the
+/// change of the stored ½·k·s². Sticking without a dashpot stores and
+/// returns its energy: zero (the step's ½·k·increment², first order in dt,
+/// is the integrator's, as for the undamped tangential spring). An open
+/// contact's forgotten spring: ½·k·s_old².
+#[inline(always)]
+pub fn capped_dissipated(
+    old: f64,
+    after: &CappedSpring,
+    increment: f64,
+    rate: f64,
+    stiffness: f64,
+    damping: f64,
+    touching: bool,
+) -> f64 {
+    let stored = 0.5 * stiffness * (old * old - after.spring * after.spring);
+    let worked = stored - after.force * increment;
+    let sticking = damping * rate * increment;
+    if !touching {
+        0.5 * stiffness * old * old
+    } else if after.capped {
+        worked
+    } else {
+        sticking
+    }
+}
+
+/// R_r = r_i·r_j/(r_i + r_j), the rolling radius of two discs (length).
+#[inline(always)]
+pub fn rolling_radius(ri: f64, rj: f64) -> f64 {
+    ri * rj / (ri + rj)
+}
+
+/// k_r = 2.25·k_n·μ_r²·R_r² (torque per radian) for normal stiffness k_n
+/// (force/length): Iwashita & Oda (1998), as Ai et al. (2011) choose it.
+#[inline(always)]
+pub fn default_stiffness(normal_stiffness: f64, friction: f64, rolling_radius: f64) -> f64 {
+    2.25 * normal_stiffness * friction * friction * rolling_radius * rolling_radius
+}
+
+/// C_r = η_r·2·sqrt(I_r·k_r) (torque·time per radian), η_r of the critical
+/// damping of the contact's rolling oscillator of inertia I_r.
+#[inline(always)]
+pub fn damping_of(ratio: f64, inertia: f64, stiffness: f64) -> f64 {
+    ratio * 2.0 * (inertia * stiffness).sqrt()
+}
+
+/// The EPSD rolling torque of one contact after a step of `dt` at
+/// relative rolling rate `rate` = ω_i − ω_j (rad/time), from rolling spring
+/// `old` (rad) under normal force `normal`: cap μ_r·R_r·|F_n|.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn epsd(
+    old: f64,
+    rate: f64,
+    dt: f64,
+    normal: f64,
+    friction: f64,
+    radius: f64,
+    (stiffness, damping): (f64, f64),
+    touching: bool,
+) -> CappedSpring {
+    let cap = friction * radius * normal.abs();
+    capped_spring(old, rate * dt, rate, cap, stiffness, damping, touching)
+}
+
+/// The constant (type A) rolling torque: −μ_r·R_r·|F_n|·sign(ω_r), zero at
+/// ω_r = 0 exactly; its work over a step is −M_r·ω_r·dt = μ_r·R_r·|F_n|·|ω_r|·dt.
+#[inline(always)]
+pub fn constant(rate: f64, normal: f64, friction: f64, radius: f64) -> f64 {
+    let cap = friction * radius * normal.abs();
+    if rate == 0.0 { 0.0 } else { -cap * rate.signum() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::contact::tangential;
+    use crate::model::rng::Rng;
+
+    /// Without a dashpot the capped spring is the tangential spring, to the
+    /// bit, sticking, sliding, open; so the tangential damping at zero
+    /// changes nothing.
+    #[test]
+    fn undamped_capped_spring_is_the_tangential_spring() {
+        let mut rng = Rng::new(3);
+        let mut capped = 0;
+        for _ in 0..10_000 {
+            let (old, slip) = (rng.range(-0.01, 0.01), rng.range(-0.01, 0.01));
+            let (normal, mu, k) = (rng.range(-5.0, 50.0), rng.range(0.0, 1.0), rng.range(10.0, 1e4));
+            let touching = rng.uniform() < 0.9;
+            let t = tangential::advance(old, slip, normal, mu, k, touching);
+            let c = capped_spring(old, slip, slip / 1e-4, mu * normal.abs(), k, 0.0, touching);
+            assert_eq!(
+                [t.force, t.spring].map(f64::to_bits),
+                [c.force, c.spring].map(f64::to_bits),
+                "{old} {slip} {normal} {mu} {k} {touching}"
+            );
+            assert_eq!(t.sliding, c.capped);
+            capped += c.capped as usize;
+        }
+        assert!(capped > 1000 && capped < 9000, "{capped} of the trials capped");
+    }
+
+    /// Below the cap: −k·θ − C·ω with θ advanced by ω·dt; beyond it, the cap
+    /// with the trial's sign and a spring that, with the dashpot, gives the
+    /// cap (to rounding).
+    #[test]
+    fn epsd_is_a_spring_dashpot_under_its_cap() {
+        let (k, c) = (200.0, 0.5);
+        let (mu_r, radius, normal) = (0.1, 0.25, 40.0);
+        let cap = mu_r * radius * normal; // 1.0
+        let s = epsd(0.001, 0.5, 0.002, normal, mu_r, radius, (k, c), true);
+        assert!(!s.capped);
+        assert!((s.spring - 0.002).abs() < 1e-15);
+        assert!((s.force - (-k * 0.002 - c * 0.5)).abs() < 1e-14);
+        let s = epsd(0.004, 0.5, 0.002, -normal, mu_r, radius, (k, c), true);
+        assert!(s.capped);
+        assert_eq!(s.force, -cap, "|F_n| caps, whatever the sign of F_n");
+        assert!((-k * s.spring - c * 0.5 - s.force).abs() < 1e-12);
+        let open = epsd(0.004, 0.5, 0.002, normal, mu_r, radius, (k, c), false);
+        assert_eq!(open.spring, 0.0);
+    }
+
+    /// Energy: a sticking undamped spring loaded and unloaded dissipates
+    /// nothing; a dashpot dissipates C·ω²·dt a step; steady rolling at the
+    /// cap dissipates cap·|ω|·dt a step; an opening contact gives back
+    /// ½·k·θ².
+    #[test]
+    fn epsd_dissipation() {
+        let (k, dt) = (200.0, 1e-3);
+        let (mu_r, radius, normal) = (0.1, 0.25, 40.0);
+        let mut theta = 0.0;
+        let mut total = 0.0;
+        for n in 0..200 {
+            let rate = if n < 100 { 0.02 } else { -0.02 };
+            let s = epsd(theta, rate, dt, normal, mu_r, radius, (k, 0.0), true);
+            total += capped_dissipated(theta, &s, rate * dt, rate, k, 0.0, true);
+            theta = s.spring;
+        }
+        assert!(theta.abs() < 1e-15 && total == 0.0, "{theta} {total}");
+        let s = epsd(0.0, 0.5, dt, normal, mu_r, radius, (k, 0.5), true);
+        assert!(!s.capped);
+        assert!((capped_dissipated(0.0, &s, 0.5 * dt, 0.5, k, 0.5, true) - 0.5 * 0.25 * dt).abs() < 1e-15);
+        // At the cap, rolling steadily: θ stays put, the torque does cap·|ω|·dt of work.
+        let cap = mu_r * radius * normal;
+        let theta = cap / k;
+        let s = epsd(theta, 0.5, dt, normal, mu_r, radius, (k, 0.0), true);
+        assert!(s.capped && (s.spring - theta).abs() < 1e-15);
+        let d = capped_dissipated(theta, &s, 0.5 * dt, 0.5, k, 0.0, true);
+        assert!((d - cap * 0.5 * dt).abs() < 1e-15, "{d}");
+        let open = epsd(theta, -0.5, dt, 0.0, mu_r, radius, (k, 0.0), false);
+        let d = capped_dissipated(theta, &open, -0.5 * dt, -0.5, k, 0.0, false);
+        assert!((d - 0.5 * k * theta * theta).abs() < 1e-18);
+    }
+
+    /// The constant torque opposes the rolling rate at full strength and is
+    /// zero only at rest.
+    #[test]
+    fn constant_torque_opposes_rolling() {
+        assert_eq!(constant(2.0, 40.0, 0.1, 0.25), -1.0);
+        assert_eq!(constant(-1e-12, -40.0, 0.1, 0.25), 1.0);
+        assert_eq!(constant(0.0, 40.0, 0.1, 0.25), 0.0);
+        assert_eq!(rolling_radius(0.3, 0.3), 0.15);
+        let k = default_stiffness(1e4, 0.1, 0.15);
+        assert!((k - 2.25 * 1e4 * 0.01 * 0.0225).abs() < 1e-12);
+        assert!((damping_of(0.3, 2.0, 8.0) - 2.4).abs() < 1e-15);
+    }
+}
