@@ -49,6 +49,7 @@ pub fn table(rec: &Recording) -> Result<(Table, Closure), ReadError> {
         ("dissipated_friction", e),
         ("dissipated_drag", e),
         ("dissipated_wall_removal", e),
+        ("dissipated_rolling", e),
         ("budget_error", e),
     ]);
     let e0 = obs.first().map_or(0.0, |o| o.budget());

@@ -131,6 +131,9 @@ impl Phase {
     }
 }
 
+/// Number of energy observables ([`crate::layout::ENERGY_OBSERVABLES`]).
+pub const ENERGIES: usize = 9;
+
 /// Scalar observables of one frame (energies in M L² T⁻²).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Observables {
@@ -144,6 +147,9 @@ pub struct Observables {
     pub dissipated_damping: f64,
     pub dissipated_friction: f64,
     pub dissipated_drag: f64,
+    /// Work of the rolling torques (zero without rolling resistance, and in
+    /// files written before it existed).
+    pub dissipated_rolling: f64,
     /// Elastic energy of the wall contacts when the walls were removed.
     pub dissipated_wall_removal: f64,
     /// Pair plus wall contacts with δ > 0.
@@ -152,7 +158,7 @@ pub struct Observables {
 
 impl Observables {
     /// The energies in the order of [`crate::layout::ENERGY_OBSERVABLES`].
-    pub fn energies(&self) -> [f64; 8] {
+    pub fn energies(&self) -> [f64; ENERGIES] {
         [
             self.kinetic_translation,
             self.kinetic_rotation,
@@ -162,11 +168,12 @@ impl Observables {
             self.dissipated_friction,
             self.dissipated_drag,
             self.dissipated_wall_removal,
+            self.dissipated_rolling,
         ]
     }
 
     /// The inverse of [`Observables::energies`].
-    pub fn from_energies(e: [f64; 8], contacts: u64) -> Observables {
+    pub fn from_energies(e: [f64; ENERGIES], contacts: u64) -> Observables {
         Observables {
             kinetic_translation: e[0],
             kinetic_rotation: e[1],
@@ -176,6 +183,7 @@ impl Observables {
             dissipated_friction: e[5],
             dissipated_drag: e[6],
             dissipated_wall_removal: e[7],
+            dissipated_rolling: e[8],
             contacts,
         }
     }
@@ -187,7 +195,11 @@ impl Observables {
 
     /// Work dissipated since the start of the run.
     pub fn dissipated(&self) -> f64 {
-        self.dissipated_damping + self.dissipated_friction + self.dissipated_drag + self.dissipated_wall_removal
+        self.dissipated_damping
+            + self.dissipated_friction
+            + self.dissipated_drag
+            + self.dissipated_wall_removal
+            + self.dissipated_rolling
     }
 }
 

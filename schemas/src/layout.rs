@@ -50,8 +50,10 @@ pub const GRAIN_SERIES: [(&str, usize, &str); 6] = [
     ("torque", 1, unit::TORQUE),
 ];
 
-/// Scalar observables under [`OBSERVABLES`]: (name, unit).
-pub const ENERGY_OBSERVABLES: [(&str, &str); 8] = [
+/// Scalar observables under [`OBSERVABLES`]: (name, unit). The last,
+/// [`SINCE_ROLLING`], is absent from files written before rolling
+/// resistance, and read there as zero.
+pub const ENERGY_OBSERVABLES: [(&str, &str); crate::frame::ENERGIES] = [
     ("kinetic_energy_translation", unit::ENERGY),
     ("kinetic_energy_rotation", unit::ENERGY),
     ("potential_energy_gravity", unit::ENERGY),
@@ -60,7 +62,11 @@ pub const ENERGY_OBSERVABLES: [(&str, &str); 8] = [
     ("dissipated_friction", unit::ENERGY),
     ("dissipated_drag", unit::ENERGY),
     ("dissipated_wall_removal", unit::ENERGY),
+    ("dissipated_rolling", unit::ENERGY),
 ];
+
+/// The energy observable files before rolling resistance lack.
+pub const SINCE_ROLLING: &str = "dissipated_rolling";
 
 /// Per-contact datasets of the ragged contact layouts (name, unit); the
 /// index datasets (`pair`, or `disc` and `wall`) and `sliding` come beside them.

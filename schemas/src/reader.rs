@@ -138,6 +138,13 @@ impl Recording {
         }
     }
 
+    /// Whether the file holds energy observable `name`: all do but
+    /// [`layout::SINCE_ROLLING`], which files before rolling resistance
+    /// lack (read as zero).
+    fn has_energy(&self, name: &str) -> bool {
+        name != layout::SINCE_ROLLING || self.file.link_exists(&format!("{}/{name}/value", layout::OBSERVABLES))
+    }
+
     fn dataset(&self, name: &str) -> Result<Dataset> {
         self.file
             .dataset(name)
@@ -350,6 +357,7 @@ impl Recording {
         series.extend(
             layout::ENERGY_OBSERVABLES
                 .iter()
+                .filter(|(name, _)| self.has_energy(name))
                 .map(|(name, _)| format!("{}/{name}/value", layout::OBSERVABLES)),
         );
         for group in [layout::CONTACTS, layout::WALL_CONTACTS] {
@@ -564,9 +572,11 @@ impl Recording {
         let d = layout::DISCS;
         let gr = layout::GRAINS;
         let gs = |name: &str, comps: usize| self.row::<f64>(&format!("{gr}/{name}/value"), k, g * comps);
-        let mut energies = [0.0; 8];
+        let mut energies = [0.0; crate::frame::ENERGIES];
         for (e, (name, _)) in energies.iter_mut().zip(layout::ENERGY_OBSERVABLES) {
-            *e = self.row::<f64>(&format!("{}/{name}/value", layout::OBSERVABLES), k, 1)?[0];
+            if self.has_energy(name) {
+                *e = self.row::<f64>(&format!("{}/{name}/value", layout::OBSERVABLES), k, 1)?[0];
+            }
         }
         let contacts = self.row::<u64>(&format!("{}/contact_count/value", layout::OBSERVABLES), k, 1)?[0];
         Ok(Frame {
@@ -665,12 +675,16 @@ impl Recording {
         let f = self.frames();
         let mut columns = Vec::new();
         for (name, _) in layout::ENERGY_OBSERVABLES {
-            columns.push(self.read_all::<f64>(&format!("{}/{name}/value", layout::OBSERVABLES), Some(f))?);
+            columns.push(if self.has_energy(name) {
+                self.read_all::<f64>(&format!("{}/{name}/value", layout::OBSERVABLES), Some(f))?
+            } else {
+                vec![0.0; f]
+            });
         }
         let counts = self.read_all::<u64>(&format!("{}/contact_count/value", layout::OBSERVABLES), Some(f))?;
         Ok((0..f)
             .map(|k| {
-                let mut e = [0.0; 8];
+                let mut e = [0.0; crate::frame::ENERGIES];
                 for (v, c) in e.iter_mut().zip(&columns) {
                     *v = c[k];
                 }
@@ -699,9 +713,10 @@ impl Recording {
         let (n, g) = (self.statics.discs(), self.statics.grains());
         let nw = self.statics.walls.len();
         let v = |name: &str, len: usize| self.read_all::<f64>(&format!("{base}/{name}"), Some(len));
-        let mut energies = [0.0; 8];
+        let mut energies = [0.0; crate::frame::ENERGIES];
         for (e, (name, _)) in energies.iter_mut().zip(layout::ENERGY_OBSERVABLES) {
-            *e = attr::<f64>(&group, name).unwrap_or(f64::NAN);
+            let absent = if name == layout::SINCE_ROLLING { 0.0 } else { f64::NAN };
+            *e = attr::<f64>(&group, name).unwrap_or(absent);
         }
         let cp = format!("{base}/contacts");
         let rows = self.dataset(&format!("{cp}/sliding"))?.shape()[0];

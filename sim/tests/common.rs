@@ -18,6 +18,7 @@ pub fn settings(law: Law, damping: f64, friction: f64, dt: f64) -> WorldSettings
             friction,
             tangential_stiffness: 5714.644,
             clamp_attractive: false,
+            rolling: Default::default(),
         },
         density: DENSITY,
         mass_shape: sim::model::grains::MassShape::Sphere,

@@ -1,13 +1,13 @@
 //! The contact model is written once: the pair pass (lanes of a batch),
 //! the walls (one contact at a time) and [`ContactStep::resolve_lanes`] at
 //! widths 1, 4 and 8 give the same bits for the same contacts, under every
-//! law, with friction and work on and off. Fails when any caller computes a
+//! law, with friction, rolling resistance and work on and off. Fails when any caller computes a
 //! force, a spring or a work term in its own way.
 
 use sim::engine::batch::{BATCH, LaneForces, Lanes, compute};
 use sim::engine::forces::{ContactTotals, DiscState, wall_force};
 use sim::model::contact::law::{ElasticLaw, Hertz, Linear, Wca};
-use sim::model::contact::{Approach, ContactParams, ContactStep, Response, Springs};
+use sim::model::contact::{Approach, ContactParams, ContactStep, Response, RollingModel, RollingParams, Springs};
 use sim::model::rng::Rng;
 use sim::model::walls::Wall;
 
@@ -50,11 +50,13 @@ fn pair_approach(l: &Lanes, k: usize) -> (Approach, [f64; 2], [f64; 2]) {
         approach_rate: -(l.dvx[k] * n[0] + l.dvy[k] * n[1]),
         tangential_velocity: l.dvy[k] * n[0] - l.dvx[k] * n[1] - (arms[0] * l.wi[k] + arms[1] * l.wj[k]),
         spring: l.xi[k],
+        rolling_rate: l.wi[k] - l.wj[k],
+        rolling_radius: l.ri[k] * l.rj[k] / (l.ri[k] + l.rj[k]),
     };
     (a, n, arms)
 }
 
-fn bits(r: &Response) -> [u64; 6] {
+fn bits(r: &Response) -> [u64; 8] {
     [
         r.normal,
         r.tangential,
@@ -62,25 +64,30 @@ fn bits(r: &Response) -> [u64; 6] {
         f64::from(u8::from(r.sliding)),
         r.damping_power,
         r.friction_work,
+        r.rolling_torque,
+        r.rolling_power,
     ]
     .map(f64::to_bits)
 }
 
 /// Widths 1, 4 and 8 of `resolve_lanes` against `resolve`, one by one.
-fn widths_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &ContactStep<L>, a: &[Approach]) {
-    fn width<L: ElasticLaw, const W: usize, const F: bool, const K: bool>(
+fn widths_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
+    step: &ContactStep<L>,
+    a: &[Approach],
+) {
+    fn width<L: ElasticLaw, const W: usize, const F: bool, const R: bool, const K: bool>(
         step: &ContactStep<L>,
         a: &[Approach],
     ) -> Vec<Response> {
         a.chunks_exact(W)
-            .flat_map(|c| step.resolve_lanes::<W, F, K>(c.try_into().unwrap()))
+            .flat_map(|c| step.resolve_lanes::<W, F, R, K>(c.try_into().unwrap()))
             .collect()
     }
-    let one: Vec<Response> = a.iter().map(|&c| step.resolve::<FRICTION, WORK>(c)).collect();
+    let one: Vec<Response> = a.iter().map(|&c| step.resolve::<FRICTION, ROLLING, WORK>(c)).collect();
     for (w, lanes) in [
-        (1, width::<L, 1, FRICTION, WORK>(step, a)),
-        (4, width::<L, 4, FRICTION, WORK>(step, a)),
-        (8, width::<L, 8, FRICTION, WORK>(step, a)),
+        (1, width::<L, 1, FRICTION, ROLLING, WORK>(step, a)),
+        (4, width::<L, 4, FRICTION, ROLLING, WORK>(step, a)),
+        (8, width::<L, 8, FRICTION, ROLLING, WORK>(step, a)),
     ] {
         for (k, (x, y)) in one.iter().zip(&lanes).enumerate() {
             assert_eq!(bits(x), bits(y), "contact {k} at width {w}");
@@ -90,27 +97,35 @@ fn widths_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &Co
 
 /// The pair pass's forces, torques, springs and work sums are those of the
 /// model on each lane's relative motion.
-fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &ContactStep<L>, seed: u64) -> usize {
+fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
+    step: &ContactStep<L>,
+    seed: u64,
+) -> usize {
     let mut rng = Rng::new(seed);
     let mut sliding = 0;
     for _ in 0..8 {
         let mut lanes = random_lanes(&mut rng);
         let before = lanes;
         let mut out = LaneForces::default();
-        compute::<L, FRICTION, WORK>(step, &mut lanes, &mut out);
+        compute::<L, FRICTION, ROLLING, WORK>(step, &mut lanes, &mut out);
         let contacts: Vec<(Approach, [f64; 2], [f64; 2])> = (0..BATCH).map(|k| pair_approach(&before, k)).collect();
         let approaches: Vec<Approach> = contacts.iter().map(|c| c.0).collect();
-        widths_agree::<L, FRICTION, WORK>(step, &approaches);
-        let mut work = [[0.0; 8]; 2];
+        widths_agree::<L, FRICTION, ROLLING, WORK>(step, &approaches);
+        let mut work = [[0.0; 8]; 3];
         for (k, (a, n, arms)) in contacts.iter().enumerate() {
-            let r = step.resolve::<FRICTION, WORK>(*a);
+            let r = step.resolve::<FRICTION, ROLLING, WORK>(*a);
             sliding += usize::from(a.touching && r.sliding);
-            let expected = [
+            let mut expected = [
                 r.normal * n[0] - r.tangential * n[1],
                 r.normal * n[1] + r.tangential * n[0],
                 -arms[0] * r.tangential,
                 -arms[1] * r.tangential,
             ];
+            if ROLLING {
+                expected[2] += r.rolling_torque;
+                expected[3] -= r.rolling_torque;
+                work[2][k % 8] += r.rolling_power;
+            }
             let got = [out.fx[k], out.fy[k], out.torque_i[k], out.torque_j[k]];
             assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "pair lane {k}");
             if FRICTION {
@@ -122,6 +137,9 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step:
         if WORK {
             assert_eq!(out.damping_work.map(f64::to_bits), work[0].map(f64::to_bits));
             assert_eq!(out.friction_work.map(f64::to_bits), work[1].map(f64::to_bits));
+            if ROLLING {
+                assert_eq!(out.rolling_work.map(f64::to_bits), work[2].map(f64::to_bits));
+            }
         }
     }
     sliding
@@ -129,7 +147,10 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step:
 
 /// A wall's force, torque, spring and work are those of the model on the
 /// disc's relative motion against it.
-fn walls_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &ContactStep<L>, seed: u64) {
+fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
+    step: &ContactStep<L>,
+    seed: u64,
+) {
     let mut rng = Rng::new(seed);
     for k in 0..512 {
         let angle = rng.range(0.0, std::f64::consts::TAU);
@@ -154,7 +175,7 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &Con
         };
         let old = rng.range(-0.02, 0.02);
         let (mut spring, mut sum, mut totals) = (old, (0.0, 0.0, 0.0), ContactTotals::default());
-        wall_force::<L, FRICTION, WORK>(
+        wall_force::<L, FRICTION, ROLLING, WORK>(
             step,
             (&wall, &disc),
             &mut spring,
@@ -170,18 +191,23 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &Con
             continue;
         }
         let arm = radius - 0.5 * overlap;
-        let r = step.resolve::<FRICTION, WORK>(Approach {
+        let r = step.resolve::<FRICTION, ROLLING, WORK>(Approach {
             touching: true,
             overlap,
             approach_rate: -(disc.vx * n[0] + disc.vy * n[1]),
             tangential_velocity: disc.vy * n[0] - disc.vx * n[1] - arm * disc.omega,
             spring: old,
+            rolling_rate: disc.omega,
+            rolling_radius: radius,
         });
-        let expected = [
+        let mut expected = [
             0.0 + (r.normal * n[0] - r.tangential * n[1]),
             0.0 + (r.normal * n[1] + r.tangential * n[0]),
             0.0 + -arm * r.tangential,
         ];
+        if ROLLING {
+            expected[2] += r.rolling_torque;
+        }
         let got = [sum.0, sum.1, sum.2];
         assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "wall contact {k}");
         assert_eq!(spring.to_bits(), r.spring.to_bits(), "wall spring {k}");
@@ -198,19 +224,33 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(step: &Con
                 friction.to_bits(),
                 "wall friction work {k}"
             );
+            if ROLLING {
+                let rolling = 0.0 + r.rolling_power * step.dt;
+                assert_eq!(
+                    totals.work.rolling.to_bits(),
+                    rolling.to_bits(),
+                    "wall rolling work {k}"
+                );
+            }
         }
     }
 }
 
 fn every_mode<L: ElasticLaw>(step: &ContactStep<L>, seed: u64) {
-    let sliding = pair_pass_agrees::<L, true, true>(step, seed);
+    let sliding = pair_pass_agrees::<L, true, false, true>(step, seed);
     assert!(sliding > 10, "some pair contacts slide ({sliding})");
-    pair_pass_agrees::<L, true, false>(step, seed);
-    pair_pass_agrees::<L, false, true>(step, seed);
-    pair_pass_agrees::<L, false, false>(step, seed);
-    walls_agree::<L, true, true>(step, seed);
-    walls_agree::<L, true, false>(step, seed);
-    walls_agree::<L, false, false>(step, seed);
+    pair_pass_agrees::<L, true, false, false>(step, seed);
+    pair_pass_agrees::<L, false, false, true>(step, seed);
+    pair_pass_agrees::<L, false, false, false>(step, seed);
+    walls_agree::<L, true, false, true>(step, seed);
+    walls_agree::<L, true, false, false>(step, seed);
+    walls_agree::<L, false, false, false>(step, seed);
+    // With rolling resistance (the step's own rolling constants, none
+    // included: the torque is then zero, and must add nothing).
+    pair_pass_agrees::<L, true, true, true>(step, seed);
+    pair_pass_agrees::<L, false, true, false>(step, seed);
+    walls_agree::<L, true, true, true>(step, seed);
+    walls_agree::<L, false, true, false>(step, seed);
 }
 
 fn params() -> ContactParams {
@@ -219,6 +259,7 @@ fn params() -> ContactParams {
         friction: 0.5,
         tangential_stiffness: 5715.0,
         clamp_attractive: false,
+        rolling: Default::default(),
     }
 }
 
@@ -231,6 +272,13 @@ fn pair_wall_and_lane_widths_give_the_same_bits_for_every_law() {
     let mut clamped = params();
     clamped.clamp_attractive = true;
     every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, clamped, dt), 4);
+    let mut rolling = params();
+    rolling.rolling = RollingParams {
+        model: RollingModel::Constant,
+        friction: 0.1,
+    };
+    every_mode(&ContactStep::new(Wca::new(1.0, 0.1), rolling, dt), 6);
+    every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, rolling, dt), 7);
     every_mode(
         &ContactStep::new(Linear { stiffness: 5715.0 }, params(), Springs::Hold),
         5,

@@ -84,10 +84,13 @@ pub struct LaneForces {
     /// without its factor dt, the friction work without its factor ½κ_t.
     pub damping_lane: [f64; BATCH],
     pub friction_lane: [f64; BATCH],
+    /// With ROLLING and WORK: the rolling torque's power, without its factor dt.
+    pub rolling_lane: [f64; BATCH],
     /// Lane l holds the work of lanes l, l + 8, l + 16, … of every batch
     /// so far: eight sums, one vector register's worth.
     pub damping_work: [f64; WORK_LANES],
     pub friction_work: [f64; WORK_LANES],
+    pub rolling_work: [f64; WORK_LANES],
 }
 
 /// Sums of the dissipated work per batch (see [`LaneForces::damping_work`]).
@@ -120,8 +123,10 @@ impl Default for LaneForces {
             exceeded: [false; BATCH],
             damping_lane: [0.0; BATCH],
             friction_lane: [0.0; BATCH],
+            rolling_lane: [0.0; BATCH],
             damping_work: [0.0; WORK_LANES],
             friction_work: [0.0; WORK_LANES],
+            rolling_work: [0.0; WORK_LANES],
         }
     }
 }
@@ -268,7 +273,9 @@ impl Lanes {
 /// The pair geometry of every lane and the contact model on it
 /// ([`ContactStep::resolve`]): n = (x_i − x_j)/|·|,
 /// δ = r_i + r_j − |x_i − x_j|, the contact point at a_i = r_i − δ/2 from
-/// i's centre, δ̇ = −(v_i − v_j)·n and v_t = (v_i − v_j)·t − (a_i·ω_i + a_j·ω_j).
+/// i's centre, δ̇ = −(v_i − v_j)·n and v_t = (v_i − v_j)·t − (a_i·ω_i + a_j·ω_j);
+/// with ROLLING, ω_r = ω_i − ω_j and R_r = r_i·r_j/(r_i + r_j), the rolling
+/// torque M_r added to i's torque and taken from j's.
 /// Lanes that do not touch get zero force and a forgotten spring (with
 /// WORK, its energy in `friction_work`). The work is added to `out`'s
 /// [`WORK_LANES`] sums, not stored; the damping work without its factor dt
@@ -277,7 +284,7 @@ impl Lanes {
 /// partial batch on the no-contact pair [`Lanes::gather`] leaves there
 /// (zero force, zero work): a loop of fixed length is vectorized whole.
 #[inline(always)]
-pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
@@ -296,12 +303,14 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         let ai = ri - 0.5 * overlap;
         let aj = rj - 0.5 * overlap;
         let (dvx, dvy) = (lanes.dvx[k], lanes.dvy[k]);
-        let r = step.resolve::<FRICTION, WORK>(Approach {
+        let r = step.resolve::<FRICTION, ROLLING, WORK>(Approach {
             touching: contact,
             overlap,
             approach_rate: -(dvx * nx + dvy * ny),
             tangential_velocity: dvy * nx - dvx * ny - (ai * lanes.wi[k] + aj * lanes.wj[k]),
             spring: lanes.xi[k],
+            rolling_rate: lanes.wi[k] - lanes.wj[k],
+            rolling_radius: ri * rj / (ri + rj),
         });
         if FRICTION {
             lanes.xi[k] = r.spring;
@@ -316,22 +325,36 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         out.fy[k] = r.normal * ny + r.tangential * nx;
         out.torque_i[k] = -ai * r.tangential;
         out.torque_j[k] = -aj * r.tangential;
+        if ROLLING {
+            out.torque_i[k] += r.rolling_torque;
+            out.torque_j[k] -= r.rolling_torque;
+            if WORK {
+                out.rolling_lane[k] = r.rolling_power;
+            }
+        }
     }
     if WORK {
         // Eight sums a batch, in registers, then added to `out`'s.
         let mut damping = [0.0; WORK_LANES];
         let mut friction = [0.0; WORK_LANES];
+        let mut rolling = [0.0; WORK_LANES];
         for v in 0..BATCH / WORK_LANES {
             for l in 0..WORK_LANES {
                 damping[l] += out.damping_lane[v * WORK_LANES + l];
                 if FRICTION {
                     friction[l] += out.friction_lane[v * WORK_LANES + l];
                 }
+                if ROLLING {
+                    rolling[l] += out.rolling_lane[v * WORK_LANES + l];
+                }
             }
         }
         for l in 0..WORK_LANES {
             out.damping_work[l] += damping[l];
             out.friction_work[l] += friction[l];
+            if ROLLING {
+                out.rolling_work[l] += rolling[l];
+            }
         }
     }
 }
@@ -344,7 +367,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 /// then over the lanes in order: a fixed order, so the same bits whatever
 /// the thread count.
 #[inline(always)]
-pub fn for_each_batch<L, const FRICTION: bool, const WORK: bool, F>(
+pub fn for_each_batch<L, const FRICTION: bool, const ROLLING: bool, const WORK: bool, F>(
     step: &ContactStep<L>,
     state: &[DiscState],
     (pairs, xi, xi_next): (&[[u32; 2]], &[f64], &mut [f64]),
@@ -359,12 +382,13 @@ where
     if WORK {
         forces.damping_work = [0.0; WORK_LANES];
         forces.friction_work = [0.0; WORK_LANES];
+        forces.rolling_work = [0.0; WORK_LANES];
     }
     let mut exceeded = [false; BATCH];
     assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
     for ((p, x), next) in pairs.chunks(BATCH).zip(xi.chunks(BATCH)).zip(xi_next.chunks_mut(BATCH)) {
         lanes.gather(state, p, x);
-        compute_fastest::<L, FRICTION, WORK>(step, lanes, forces);
+        compute_fastest::<L, FRICTION, ROLLING, WORK>(step, lanes, forces);
         each(p, forces);
         if FRICTION {
             copy_lanes(next, &lanes.xi[..next.len()]);
@@ -385,6 +409,12 @@ where
         }
         totals.work.normal_damping *= step.dt;
         totals.work.friction = step.friction_energy(totals.work.friction);
+        if ROLLING {
+            for r in &forces.rolling_work {
+                totals.work.rolling += r;
+            }
+            totals.work.rolling *= step.dt;
+        }
     }
     totals
 }
@@ -410,7 +440,7 @@ fn copy_lanes(dst: &mut [f64], src: &[f64]) {
 /// made at compile time (`target-cpu`), never at run time, so that a
 /// build's vector path is fixed and recorded (`crate::run::origin::VECTOR_PATH`).
 #[inline(always)]
-pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
@@ -419,34 +449,34 @@ pub fn compute_fastest<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     {
         if cfg!(target_feature = "avx512f") {
             // SAFETY: the build targets processors with AVX-512F.
-            return unsafe { compute_avx512::<L, FRICTION, WORK>(step, lanes, out) };
+            return unsafe { compute_avx512::<L, FRICTION, ROLLING, WORK>(step, lanes, out) };
         }
         if cfg!(target_feature = "avx2") {
             // SAFETY: the build targets processors with AVX2.
-            return unsafe { compute_avx2::<L, FRICTION, WORK>(step, lanes, out) };
+            return unsafe { compute_avx2::<L, FRICTION, ROLLING, WORK>(step, lanes, out) };
         }
     }
-    compute::<L, FRICTION, WORK>(step, lanes, out)
+    compute::<L, FRICTION, ROLLING, WORK>(step, lanes, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn compute_avx512<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+fn compute_avx512<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
-    compute::<L, FRICTION, WORK>(step, lanes, out)
+    compute::<L, FRICTION, ROLLING, WORK>(step, lanes, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+fn compute_avx2<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
-    compute::<L, FRICTION, WORK>(step, lanes, out)
+    compute::<L, FRICTION, ROLLING, WORK>(step, lanes, out)
 }
 
 #[cfg(test)]

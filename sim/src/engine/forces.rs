@@ -47,7 +47,7 @@ impl PendingSum {
 /// ([`boundary_pass`]). So every disc sums its pairs in list order, as one
 /// thread would: the same bits for any thread count and any shares.
 #[inline(always)]
-pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     state: &[DiscState],
     pairs: (&[[u32; 2]], &[f64], &mut [f64]),
@@ -55,7 +55,7 @@ pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     scratch: &mut BatchScratch,
 ) -> ContactTotals {
     let share_end = (base + pending.len()) as u32;
-    for_each_batch::<L, FRICTION, WORK, _>(step, state, pairs, scratch, |p, forces| {
+    for_each_batch::<L, FRICTION, ROLLING, WORK, _>(step, state, pairs, scratch, |p, forces| {
         add_to_sums(forces, p, base, share_end, pending)
     })
 }
@@ -202,7 +202,7 @@ impl ForceScratch {
 /// keeps their new springs and their checks), their forces added to the
 /// share's sums `pending`.
 #[inline(always)]
-pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
+pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool>(
     step: &ContactStep<L>,
     state: &[DiscState],
     list: &NeighbourList,
@@ -242,7 +242,7 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool>(
     xi_next.resize(xi.len(), 0.0);
     let base = share.start;
     // Without WORK: the thread owning the first disc counts these pairs' work.
-    for_each_batch::<L, FRICTION, false, _>(step, state, (pairs, xi, xi_next), batch, |p, forces| {
+    for_each_batch::<L, FRICTION, ROLLING, false, _>(step, state, (pairs, xi, xi_next), batch, |p, forces| {
         for (k, pair) in p.iter().enumerate() {
             let q = &mut pending[pair[1] as usize - base];
             q.fx -= forces.fx[k];
@@ -290,9 +290,9 @@ pub fn near_walls_of<'a>(near: &'a [NearWall], discs: &std::ops::Range<usize>) -
 /// Adds the force of wall `w` (if active) on one disc to (sx, sy, st),
 /// updating the disc's spring against it: n is the wall's normal, δ the
 /// disc's overlap with it, the contact point at a = r − δ/2 from the
-/// centre, δ̇ = −v·n and v_t = v·t − a·ω.
+/// centre, δ̇ = −v·n and v_t = v·t − a·ω; with ROLLING, ω_r = ω and R_r = r.
 #[inline(always)]
-pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     (w, state): (&Wall, &DiscState),
     spring: &mut f64,
@@ -324,21 +324,29 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     totals.exceeded |= overlap >= step.law.overlap_limit(r, r);
     let [nx, ny] = w.normal;
     let a = r - 0.5 * overlap;
-    let f = step.resolve::<FRICTION, WORK>(Approach {
+    let f = step.resolve::<FRICTION, ROLLING, WORK>(Approach {
         touching: true,
         overlap,
         approach_rate: -(vx * nx + vy * ny),
         tangential_velocity: vy * nx - vx * ny - a * omega,
         spring: *spring,
+        rolling_rate: omega,
+        rolling_radius: r,
     });
     if WORK {
         totals.work.normal_damping += f.damping_power * step.dt;
         totals.work.friction += step.friction_energy(f.friction_work);
+        if ROLLING {
+            totals.work.rolling += f.rolling_power * step.dt;
+        }
     }
     *spring = f.spring;
     *sum.0 += f.normal * nx - f.tangential * ny;
     *sum.1 += f.normal * ny + f.tangential * nx;
     *sum.2 += -a * f.tangential;
+    if ROLLING {
+        *sum.2 += f.rolling_torque;
+    }
 }
 
 /// The pair and wall forces on the discs `discs` (a chunk): pending sums
@@ -346,7 +354,7 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
 /// them, in (disc, wall) order, so that each disc sums pairs then walls as
 /// one loop over it would. Slices are the chunk's own.
 #[inline(always)]
-pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     (walls, near, state): (&[Wall], &[NearWall], &[DiscState]),
     (discs, pending): (std::ops::Range<usize>, &mut [PendingSum]),
@@ -364,7 +372,7 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
         let (d, k) = (e.disc as usize, e.disc as usize - base);
         let w = e.wall as usize;
         let sum = (&mut fx[k], &mut fy[k], &mut tq[k]);
-        wall_force::<L, FRICTION, WORK>(step, (&walls[w], &state[d]), &mut wall_xi[k][w], sum, &mut totals);
+        wall_force::<L, FRICTION, ROLLING, WORK>(step, (&walls[w], &state[d]), &mut wall_xi[k][w], sum, &mut totals);
     }
     totals
 }

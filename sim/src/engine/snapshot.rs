@@ -41,12 +41,13 @@ impl ContactModel {
 /// One contact resolved at the current state without advancing its spring:
 /// (F_n, F_t, sliding).
 fn evaluate((law, contact): (&Law, &ContactParams), overlap: f64, approach_rate: f64, spring: f64) -> (f64, f64, u8) {
-    let f = ContactStep::new(*law, *contact, Springs::Hold).resolve::<true, false>(Approach {
+    let f = ContactStep::new(*law, *contact, Springs::Hold).resolve::<true, false, false>(Approach {
         touching: true,
         overlap,
         approach_rate,
         tangential_velocity: 0.0,
         spring,
+        ..Approach::default()
     });
     let cap = contact.friction * f.normal.abs();
     let sliding = contact.friction > 0.0 && contact.tangential_stiffness * spring.abs() >= cap * (1.0 - SLIDING_MARGIN);
@@ -291,6 +292,7 @@ impl World {
             normal_damping: o.dissipated_damping,
             friction: o.dissipated_friction,
             drag: o.dissipated_drag,
+            rolling: o.dissipated_rolling,
             wall_removal: o.dissipated_wall_removal,
         };
         self.last = self.measure_kinetic();
@@ -393,6 +395,7 @@ fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
         dissipated_damping: d.normal_damping,
         dissipated_friction: d.friction,
         dissipated_drag: d.drag,
+        dissipated_rolling: d.rolling,
         dissipated_wall_removal: d.wall_removal,
         contacts: 0,
     };

@@ -62,6 +62,7 @@ pub fn pair_impact(law: Law, (r1, r2): (f64, f64), density: f64, v0: f64, dt: f6
         friction: 0.0,
         tangential_stiffness: 1.0,
         clamp_attractive: false,
+        rolling: Default::default(),
     };
     let w = World::new(&specs, vec![], settings(law, contact, density, dt));
     follow(
@@ -183,6 +184,7 @@ impl Impact {
             friction: self.friction,
             tangential_stiffness: self.stiffness,
             clamp_attractive: false,
+            rolling: Default::default(),
         };
         let settings = settings(law, contact, self.density, dt);
         let disc = GrainSpec {

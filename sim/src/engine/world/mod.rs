@@ -127,13 +127,15 @@ pub struct DissipatedEnergy {
     pub friction: f64,
     /// By the drag of the medium, α and α_r.
     pub drag: f64,
+    /// By the rolling resistance, −Σ M_r·ω_r·dt.
+    pub rolling: f64,
     /// Elastic energy of the wall contacts when their walls were removed.
     pub wall_removal: f64,
 }
 
 impl DissipatedEnergy {
     pub fn total(&self) -> f64 {
-        self.normal_damping + self.friction + self.drag + self.wall_removal
+        self.normal_damping + self.friction + self.drag + self.rolling + self.wall_removal
     }
 }
 
@@ -323,6 +325,10 @@ impl World {
         self.settings.contact.friction > 0.0
     }
 
+    fn rolling(&self) -> bool {
+        self.settings.contact.rolling.on()
+    }
+
     fn drag(&self) -> bool {
         self.settings.drag > 0.0 || self.settings.rotational_drag > 0.0
     }
@@ -413,20 +419,31 @@ impl World {
         self.numbering.steps_at_last = self.steps;
     }
 
-    /// The step with the work tracking, friction and drag the world has,
-    /// each chosen at compile time (a step without friction or drag pays
-    /// nothing for them).
+    /// The step with the work tracking, friction, rolling resistance and
+    /// drag the world has, each chosen at compile time (a step without
+    /// friction, rolling resistance or drag pays nothing for them).
     fn step_with_law<L: ElasticLaw>(&mut self, law: L) -> Result<(), NumericalFailure> {
         let step = ContactStep::new(law, self.settings.contact, Springs::Advance { dt: self.settings.dt });
+        if self.rolling() {
+            self.step_with_rolling::<L, true>(step)
+        } else {
+            self.step_with_rolling::<L, false>(step)
+        }
+    }
+
+    fn step_with_rolling<L: ElasticLaw, const ROLLING: bool>(
+        &mut self,
+        step: ContactStep<L>,
+    ) -> Result<(), NumericalFailure> {
         match (self.track_work, self.friction(), self.drag()) {
-            (true, true, true) => self.step_impl::<L, true, true, true>(step),
-            (true, true, false) => self.step_impl::<L, true, false, true>(step),
-            (true, false, true) => self.step_impl::<L, false, true, true>(step),
-            (true, false, false) => self.step_impl::<L, false, false, true>(step),
-            (false, true, true) => self.step_impl::<L, true, true, false>(step),
-            (false, true, false) => self.step_impl::<L, true, false, false>(step),
-            (false, false, true) => self.step_impl::<L, false, true, false>(step),
-            (false, false, false) => self.step_impl::<L, false, false, false>(step),
+            (true, true, true) => self.step_impl::<L, true, ROLLING, true, true>(step),
+            (true, true, false) => self.step_impl::<L, true, ROLLING, false, true>(step),
+            (true, false, true) => self.step_impl::<L, false, ROLLING, true, true>(step),
+            (true, false, false) => self.step_impl::<L, false, ROLLING, false, true>(step),
+            (false, true, true) => self.step_impl::<L, true, ROLLING, true, false>(step),
+            (false, true, false) => self.step_impl::<L, true, ROLLING, false, false>(step),
+            (false, false, true) => self.step_impl::<L, false, ROLLING, true, false>(step),
+            (false, false, false) => self.step_impl::<L, false, ROLLING, false, false>(step),
         }
     }
 
@@ -438,7 +455,7 @@ impl World {
         self.last = self.measure_kinetic();
     }
 
-    fn step_impl<L: ElasticLaw, const FRICTION: bool, const DRAG: bool, const WORK: bool>(
+    fn step_impl<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const DRAG: bool, const WORK: bool>(
         &mut self,
         step: ContactStep<L>,
     ) -> Result<(), NumericalFailure> {
@@ -453,11 +470,12 @@ impl World {
             self.rebuild_list(FRICTION);
         }
         let t2 = Instant::now();
-        let totals = self.forces_impl::<L, FRICTION, DRAG, true, WORK>(step);
+        let totals = self.forces_impl::<L, FRICTION, ROLLING, DRAG, true, WORK>(step);
         if WORK {
             let d = &mut self.dissipated;
             d.normal_damping += totals.check.work.normal_damping;
             d.friction += totals.check.work.friction;
+            d.rolling += totals.check.work.rolling;
             d.drag += drag_work;
         }
         let t3 = Instant::now();
@@ -521,14 +539,18 @@ impl WithLaw for Step<'_> {
 }
 
 /// [`World::initial_forces`] with the world's law as its own type: the
-/// friction and drag passes on (with μ or α zero they add nothing), no
-/// kick, no work.
+/// friction and drag passes on (with μ or α zero they add nothing), the
+/// rolling torques when the contacts have them, no kick, no work.
 struct InitialForces<'a>(&'a mut World);
 
 impl WithLaw for InitialForces<'_> {
     type Output = ();
     fn run<L: ElasticLaw>(self, law: L) {
         let step = ContactStep::new(law, self.0.settings.contact, Springs::Hold);
-        self.0.forces_impl::<L, true, true, false, false>(step);
+        if self.0.rolling() {
+            self.0.forces_impl::<L, true, true, true, false, false>(step);
+        } else {
+            self.0.forces_impl::<L, true, false, true, false, false>(step);
+        }
     }
 }

@@ -153,6 +153,7 @@ impl World {
     pub(super) fn forces_impl<
         L: ElasticLaw,
         const FRICTION: bool,
+        const ROLLING: bool,
         const DRAG: bool,
         const KICK: bool,
         const WORK: bool,
@@ -164,7 +165,7 @@ impl World {
             self.rebuild_list(FRICTION);
         }
         if !self.rod_path {
-            return self.pairs_and_kick_single::<L, FRICTION, DRAG, KICK, WORK>(step);
+            return self.pairs_and_kick_single::<L, FRICTION, ROLLING, DRAG, KICK, WORK>(step);
         }
         let n_discs = self.state.len();
         let state = &self.state[..];
@@ -179,7 +180,7 @@ impl World {
             n_discs,
             DISCS_PER_BLOCK,
             &mut self.pair_checks,
-            |discs, share| pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, discs, share),
+            |discs, share| pair_block::<L, FRICTION, ROLLING, WORK>(&step, (state, list), &sums, discs, share),
         );
         if FRICTION {
             self.list.advance_springs(&mut self.next_springs);
@@ -188,7 +189,7 @@ impl World {
             .pair_checks
             .iter()
             .fold(ContactTotals::default(), |a, b| a.merge(*b));
-        self.gather_discs::<L, FRICTION, WORK>(step);
+        self.gather_discs::<L, FRICTION, ROLLING, WORK>(step);
         let mut totals = self.reduce_and_kick::<DRAG, KICK, WORK>();
         totals.check = totals.check.merge(pair_check);
         totals
@@ -203,6 +204,7 @@ impl World {
     pub(super) fn pairs_and_kick_single<
         L: ElasticLaw,
         const FRICTION: bool,
+        const ROLLING: bool,
         const DRAG: bool,
         const KICK: bool,
         const WORK: bool,
@@ -233,7 +235,8 @@ impl World {
             GRAIN_CHUNK,
             &mut self.block_totals,
             |r, share| {
-                let pair_check = pair_block::<L, FRICTION, WORK>(&step, (state, list), &sums, r.clone(), share);
+                let pair_check =
+                    pair_block::<L, FRICTION, ROLLING, WORK>(&step, (state, list), &sums, r.clone(), share);
                 // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here),
                 // and the block pass's sums are no longer borrowed.
                 let ((fx, fy, tq), (vx, vy, w), wall_xi, pending) = unsafe {
@@ -245,7 +248,7 @@ impl World {
                     )
                 };
                 let mut t = GrainTotals {
-                    check: disc_forces::<L, FRICTION, WORK>(
+                    check: disc_forces::<L, FRICTION, ROLLING, WORK>(
                         &step,
                         walls,
                         (r.clone(), pending),
@@ -305,7 +308,10 @@ impl World {
     }
 
     /// Rods: per-disc pair sums (pending from the force pass) and walls into the disc force arrays.
-    pub(super) fn gather_discs<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(&mut self, step: ContactStep<L>) {
+    pub(super) fn gather_discs<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
+        &mut self,
+        step: ContactStep<L>,
+    ) {
         let walls = (&self.walls[..], &self.near_walls[..], &self.state[..]);
         let d = &mut self.discs;
         let n = d.radius.len();
@@ -321,7 +327,7 @@ impl World {
                     spending.range(r.clone()),
                 )
             };
-            disc_forces::<L, FRICTION, WORK>(&step, walls, (r, pending), wall_xi, (fx, fy, tq))
+            disc_forces::<L, FRICTION, ROLLING, WORK>(&step, walls, (r, pending), wall_xi, (fx, fy, tq))
         });
     }
 
@@ -389,7 +395,7 @@ impl World {
 /// into the list's second buffer. `sums` are (new springs, per-disc sums,
 /// per-thread force scratch).
 #[inline(always)]
-fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
+fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     (state, list): (&[DiscState], &NeighbourList),
     (sxi_next, spending, sscratch): &(Shared<'_, f64>, Shared<'_, PendingSum>, Shared<'_, ForceScratch>),
@@ -405,11 +411,11 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const WORK: bool>(
     let pending = unsafe { spending.range(discs.start..share.end) };
     let scratch = unsafe { &mut sscratch.range(k..k + 1)[0] };
     if k > 0 && discs.start == share.start {
-        boundary_pass::<L, FRICTION>(step, state, list, share, scratch, pending);
+        boundary_pass::<L, FRICTION, ROLLING>(step, state, list, share, scratch, pending);
     }
     let xi_next = unsafe { sxi_next.range(pairs.clone()) };
     let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
-    block_pass::<L, FRICTION, WORK>(step, state, pairs, (discs.start, pending), &mut scratch.batch)
+    block_pass::<L, FRICTION, ROLLING, WORK>(step, state, pairs, (discs.start, pending), &mut scratch.batch)
 }
 
 /// The packed states of a chunk of discs from the arrays of their grains

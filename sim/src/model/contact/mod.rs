@@ -17,6 +17,7 @@ pub mod rolling;
 pub mod tangential;
 
 use law::ElasticLaw;
+pub use rolling::{RollingModel, RollingParams};
 
 /// Constants of the contact model that do not depend on the elastic law.
 #[derive(Clone, Copy, Debug)]
@@ -29,6 +30,8 @@ pub struct ContactParams {
     pub tangential_stiffness: f64,
     /// Clamp F_n at zero instead of letting damping make it attractive.
     pub clamp_attractive: bool,
+    /// Rolling resistance ([`rolling`]); none in the study's model.
+    pub rolling: RollingParams,
 }
 
 /// Energy dissipated by contacts (energy), accumulated when WORK is on.
@@ -39,6 +42,8 @@ pub struct Dissipation {
     /// Work lost to friction while sliding, −F_t·v_t·dt − Δ(½·κ_t·ξ²), plus
     /// the spring energy of contacts that open.
     pub friction: f64,
+    /// Work of the rolling torques, −Σ M_r·ω_r·dt.
+    pub rolling: f64,
 }
 
 impl Dissipation {
@@ -47,6 +52,7 @@ impl Dissipation {
         Dissipation {
             normal_damping: self.normal_damping + o.normal_damping,
             friction: self.friction + o.friction,
+            rolling: self.rolling + o.rolling,
         }
     }
 }
@@ -87,6 +93,12 @@ pub struct Approach {
     pub tangential_velocity: f64,
     /// ξ before the step (length).
     pub spring: f64,
+    /// ω_r = ω_first − ω_second, the relative rolling rate (rad/time; a
+    /// wall's ω is zero). Read only with ROLLING.
+    pub rolling_rate: f64,
+    /// R_r, the rolling radius ([`rolling::rolling_radius`]; r against a
+    /// wall) (length). Read only with ROLLING.
+    pub rolling_radius: f64,
 }
 
 /// The model's answer for one contact: forces on the first body (the
@@ -104,6 +116,12 @@ pub struct Response {
     /// With WORK and FRICTION: the friction work in units of ½κ_t
     /// ([`tangential::dissipated`]).
     pub friction_work: f64,
+    /// With ROLLING: M_r, the rolling torque on the first body (−M_r on
+    /// the second) (torque).
+    pub rolling_torque: f64,
+    /// With ROLLING and WORK: −M_r·ω_r, the power the rolling torque
+    /// dissipates (its work over a step is this times dt).
+    pub rolling_power: f64,
 }
 
 impl<L: ElasticLaw> ContactStep<L> {
@@ -116,12 +134,13 @@ impl<L: ElasticLaw> ContactStep<L> {
     }
 
     /// One contact through every sub-model: F_n = f_el(δ) + β_n·δ̇ (clamped
-    /// when asked), then the tangential spring under F_n. FRICTION off: no
-    /// tangential force, the spring untouched. Branch-free: with it the pair
-    /// pass computes 64 contacts in vector lanes, and every caller gets the
-    /// same bits for the same contact.
+    /// when asked), then the tangential spring under F_n, then the rolling
+    /// torque under F_n. FRICTION off: no tangential force, the spring
+    /// untouched; ROLLING off: no rolling torque, nothing computed for it.
+    /// Branch-free: with it the pair pass computes 64 contacts in vector
+    /// lanes, and every caller gets the same bits for the same contact.
     #[inline(always)]
-    pub fn resolve<const FRICTION: bool, const WORK: bool>(&self, a: Approach) -> Response {
+    pub fn resolve<const FRICTION: bool, const ROLLING: bool, const WORK: bool>(&self, a: Approach) -> Response {
         let p = &self.params;
         // f_el(0) is not exactly zero for every law (wca); the laws see δ ≥ 0 only.
         let elastic = if a.touching { self.law.force(a.overlap) } else { 0.0 };
@@ -145,16 +164,23 @@ impl<L: ElasticLaw> ContactStep<L> {
             r.spring = s.spring;
             r.sliding = s.sliding;
         }
+        if ROLLING {
+            let torque = rolling::constant(a.rolling_rate, normal, p.rolling.friction, a.rolling_radius);
+            r.rolling_torque = if a.touching { torque } else { 0.0 };
+            if WORK {
+                r.rolling_power = -r.rolling_torque * a.rolling_rate;
+            }
+        }
         r
     }
 
     /// [`Self::resolve`] on `W` contacts at once (a scalar is width 1).
     #[inline(always)]
-    pub fn resolve_lanes<const W: usize, const FRICTION: bool, const WORK: bool>(
+    pub fn resolve_lanes<const W: usize, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
         &self,
         a: &[Approach; W],
     ) -> [Response; W] {
-        std::array::from_fn(|k| self.resolve::<FRICTION, WORK>(a[k]))
+        std::array::from_fn(|k| self.resolve::<FRICTION, ROLLING, WORK>(a[k]))
     }
 
     /// The friction work of [`Response::friction_work`] in energy units.
@@ -175,6 +201,7 @@ mod tests {
             friction: mu,
             tangential_stiffness: 100.0,
             clamp_attractive: false,
+            rolling: RollingParams::default(),
         };
         ContactStep::new(Linear { stiffness: 1000.0 }, params, Springs::Advance { dt })
     }
@@ -186,6 +213,7 @@ mod tests {
             approach_rate,
             tangential_velocity,
             spring,
+            ..Approach::default()
         }
     }
 
@@ -193,13 +221,13 @@ mod tests {
     fn coulomb_cap_cuts_the_spring_back() {
         // δ = 0.01 → F_n = 10 (+ damping 0.5·2 = 1) = 11; cap = 0.5·11 = 5.5.
         // Trial spring 0.1 → trial force −10, beyond the cap: slides.
-        let r = step(0.5, 0.1).resolve::<true, false>(touching(0.01, 2.0, 1.0, 0.0));
+        let r = step(0.5, 0.1).resolve::<true, false, false>(touching(0.01, 2.0, 1.0, 0.0));
         assert!(r.sliding);
         assert_eq!(r.normal, 11.0);
         assert_eq!(r.tangential, -5.5);
         assert!((r.spring - 0.055).abs() < 1e-15);
         // Below the cap the spring is kept as it is.
-        let r = step(0.5, 0.1).resolve::<true, false>(touching(0.01, 2.0, 0.1, 0.0));
+        let r = step(0.5, 0.1).resolve::<true, false, false>(touching(0.01, 2.0, 0.1, 0.0));
         assert!(!r.sliding);
         assert!((r.tangential + 1.0).abs() < 1e-12);
         assert!((r.spring - 0.01).abs() < 1e-15);
@@ -209,7 +237,7 @@ mod tests {
     fn frictionless_keeps_no_history_and_clamp_works() {
         let mut s = step(0.0, 0.1);
         s.params.clamp_attractive = true;
-        let r = s.resolve::<false, false>(touching(0.001, -10.0, 3.0, 0.25));
+        let r = s.resolve::<false, false, false>(touching(0.001, -10.0, 3.0, 0.25));
         assert_eq!(r.spring, 0.25);
         assert_eq!(r.normal, 0.0); // 1 − 5 clamped to zero
         assert_eq!(r.tangential, 0.0);
@@ -221,7 +249,7 @@ mod tests {
     #[test]
     fn work_and_holding() {
         let s = step(0.5, 0.1);
-        let r = s.resolve::<true, true>(touching(0.01, 2.0, 1.0, 0.0));
+        let r = s.resolve::<true, false, true>(touching(0.01, 2.0, 1.0, 0.0));
         let expected = -r.tangential * 1.0 * 0.1 - 0.5 * 100.0 * r.spring * r.spring;
         assert!((s.friction_energy(r.friction_work) - expected).abs() < 1e-12);
         assert!((r.damping_power - 2.0).abs() < 1e-12); // β_n·δ̇² = 0.5·4
@@ -229,11 +257,11 @@ mod tests {
             spring: 0.02,
             ..Approach::default()
         };
-        let r = s.resolve::<true, true>(open);
+        let r = s.resolve::<true, false, true>(open);
         assert_eq!((r.normal, r.tangential, r.spring), (0.0, 0.0, 0.0));
         assert!((s.friction_energy(r.friction_work) - 0.5 * 100.0 * 0.02 * 0.02).abs() < 1e-15);
         let held = ContactStep::new(s.law, s.params, Springs::Hold);
-        let r = held.resolve::<true, false>(touching(0.01, 0.0, 5.0, 0.01));
+        let r = held.resolve::<true, false, false>(touching(0.01, 0.0, 5.0, 0.01));
         assert_eq!(r.spring, 0.01);
     }
 }

@@ -20,6 +20,31 @@
 //! The same capped spring–dashpot, with the tangential spring's constants,
 //! is the tangential damping of [`super::tangential`].
 
+/// Which rolling resistance the contacts have.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RollingModel {
+    /// None (the study's model): a step pays nothing for rolling.
+    #[default]
+    None,
+    /// The constant torque of [`constant`].
+    Constant,
+}
+
+/// Constants of the rolling resistance.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RollingParams {
+    pub model: RollingModel,
+    /// μ_r, dimensionless: |M_r| ≤ μ_r·R_r·|F_n|.
+    pub friction: f64,
+}
+
+impl RollingParams {
+    /// Whether a step computes rolling torques at all.
+    pub fn on(&self) -> bool {
+        self.model != RollingModel::None
+    }
+}
+
 /// A spring–dashpot with a Coulomb-like cap after one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CappedSpring {

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::engine::rest::{Criterion, CriterionKind};
-use crate::model::contact::ContactParams;
 use crate::model::contact::law::{Law, LawConstants, LawKind};
+use crate::model::contact::{ContactParams, RollingModel, RollingParams};
 use crate::model::grains::MassShape;
 
 /// Grain material and surrounding medium (MODEL.md §1).
@@ -80,6 +80,42 @@ pub struct ContactSettings {
     pub hertz_stiffness: Option<f64>,
     /// Clamp the normal force at zero instead of letting damping pull.
     pub clamp_attractive: bool,
+    /// Rolling resistance, `[contact.rolling]`: none by default (the study's model).
+    pub rolling: RollingSettings,
+}
+
+/// Which rolling resistance (`contact.rolling.model`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum RollingKind {
+    /// None: nothing resists rolling (the study's model).
+    #[default]
+    None,
+    /// A torque μ_r·R_r·|F_n| against the relative rolling rate, whatever
+    /// its size (Ai et al. 2011, type A).
+    Constant,
+}
+
+/// `[contact.rolling]`: the rolling resistance of every contact.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct RollingSettings {
+    pub model: RollingKind,
+    /// μ_r, dimensionless: the torque is at most μ_r·R_r·|F_n|, R_r =
+    /// r_i·r_j/(r_i + r_j) (r against a wall).
+    pub friction: f64,
+}
+
+impl RollingSettings {
+    pub fn params(&self) -> RollingParams {
+        RollingParams {
+            model: match self.model {
+                RollingKind::None => RollingModel::None,
+                RollingKind::Constant => RollingModel::Constant,
+            },
+            friction: self.friction,
+        }
+    }
 }
 
 impl Default for ContactSettings {
@@ -95,6 +131,7 @@ impl Default for ContactSettings {
             tangential_stiffness: None,
             hertz_stiffness: None,
             clamp_attractive: false,
+            rolling: RollingSettings::default(),
         }
     }
 }
@@ -126,6 +163,7 @@ impl ContactSettings {
             friction: self.friction,
             tangential_stiffness: self.tangential_stiffness.unwrap_or_else(|| self.normal_stiffness()),
             clamp_attractive: self.clamp_attractive,
+            rolling: self.rolling.params(),
         }
     }
 }

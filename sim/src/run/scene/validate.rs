@@ -20,6 +20,7 @@ impl Scene {
             ("contact.sigma", c.sigma, Range::Positive),
             ("contact.normal_damping", c.normal_damping, Range::NonNegative),
             ("contact.friction", c.friction, Range::NonNegative),
+            ("contact.rolling.friction", c.rolling.friction, Range::NonNegative),
             ("column.half_width", self.column.half_width, Range::Positive),
             ("integration.skin", self.integration.skin, Range::Positive),
             ("preparation.min_time", self.preparation.min_time, Range::NonNegative),
@@ -103,6 +104,16 @@ impl Scene {
                     ),
                 ));
             }
+        }
+        if c.rolling.model != super::settings::RollingKind::None && c.rolling.friction <= 0.0 {
+            return Err((
+                "contact.rolling.friction".into(),
+                format!(
+                    "{} must be > 0 when contact.rolling.model is {:?} (or set the model to \"none\")",
+                    c.rolling.friction,
+                    format!("{:?}", c.rolling.model).to_lowercase()
+                ),
+            ));
         }
         if self.record.compression > 9 {
             return Err((
