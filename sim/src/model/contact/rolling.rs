@@ -28,6 +28,8 @@ pub enum RollingModel {
     None,
     /// The constant torque of [`constant`].
     Constant,
+    // EPSD ([`epsd`]) is written and tested here but not yet selectable:
+    // it needs a rolling spring per contact beside the tangential one.
 }
 
 /// Constants of the rolling resistance.
