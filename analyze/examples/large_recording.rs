@@ -90,6 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 overlap: vec![1e-3; m],
                 tangential_spring: vec![0.0; m],
                 sliding: vec![0; m],
+                rolling_torque: Vec::new(),
             }),
             wall_contacts: with_contacts.then(|| WallContacts {
                 disc: floor.clone(),
@@ -99,6 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 overlap: vec![1e-3; floor.len()],
                 tangential_spring: vec![0.0; floor.len()],
                 sliding: vec![0; floor.len()],
+                rolling_torque: Vec::new(),
             }),
         };
         w.append(&f)?;

@@ -140,6 +140,7 @@ fn scripted(with_contacts: bool) -> Vec<Frame> {
                     overlap: vec![0.02; pairs.len()],
                     tangential_spring: vec![0.0; pairs.len()],
                     sliding: vec![0; pairs.len()],
+                    rolling_torque: Vec::new(),
                     pair: pairs,
                 });
                 f.wall_contacts = Some(WallContacts {
@@ -150,6 +151,7 @@ fn scripted(with_contacts: bool) -> Vec<Frame> {
                     overlap: vec![0.01],
                     tangential_spring: vec![0.0],
                     sliding: vec![0],
+                    rolling_torque: Vec::new(),
                 });
             }
             f

@@ -142,6 +142,7 @@ fn force_chains_join_the_centres_and_the_wall_contact_points() {
         overlap: vec![0.01; 3],
         tangential_spring: vec![0.0; 3],
         sliding: vec![0; 3],
+        rolling_torque: Vec::new(),
     });
     f.wall_contacts = Some(WallContacts {
         disc: vec![3],
@@ -151,6 +152,7 @@ fn force_chains_join_the_centres_and_the_wall_contact_points() {
         overlap: vec![0.02],
         tangential_spring: vec![0.0],
         sliding: vec![0],
+        rolling_torque: Vec::new(),
     });
     w.append(&f).unwrap();
     w.finish(&Status::Completed).unwrap();

@@ -108,17 +108,20 @@ class Recording:
         """Frame k's disc-disc contacts: `pair` (C x 2 disc indices, i < j),
         `normal_force` (C; along n = (x_i - x_j)/|x_i - x_j|, on i),
         `tangential_force` (C; along n turned by +90 degrees), `overlap`
-        (C, L), `sliding` (C, 1 at the Coulomb cap). Rows are those of
-        first[k] ... first[k] + count[k] in the flat datasets."""
+        (C, L), `sliding` (C, 1 at the Coulomb cap), and in runs with
+        rolling resistance `rolling_torque` (C, on i; -M_r on j). Rows are
+        those of first[k] ... first[k] + count[k] in the flat datasets."""
         g, rows = self._rows("contacts", k)
-        return {name: g[name][rows] for name in ["pair", "normal_force", "tangential_force", "overlap", "sliding"]}
+        names = ["pair", "normal_force", "tangential_force", "overlap", "sliding", "rolling_torque"]
+        return {name: g[name][rows] for name in names if name in g}
 
     def wall_contacts(self, k):
         """Frame k's disc-wall contacts: `disc`, `wall` (index into
         `walls`), `normal_force` (along the wall's normal), `tangential_force`,
-        `overlap`, `sliding`."""
+        `overlap`, `sliding`, and with rolling resistance `rolling_torque`."""
         g, rows = self._rows("wall_contacts", k)
-        return {name: g[name][rows] for name in ["disc", "wall", "normal_force", "tangential_force", "overlap", "sliding"]}
+        names = ["disc", "wall", "normal_force", "tangential_force", "overlap", "sliding", "rolling_torque"]
+        return {name: g[name][rows] for name in names if name in g}
 
     def chain_segments(self, k):
         """Frame k's force chains as segments: ((C + C_w) x 2 x 2 end points,

@@ -50,6 +50,7 @@ fn frame(k: usize) -> Frame {
             overlap: v(CONTACTS),
             tangential_spring: v(CONTACTS),
             sliding: vec![0; CONTACTS],
+            rolling_torque: Vec::new(),
         }),
         wall_contacts: Some(WallContacts::default()),
     }

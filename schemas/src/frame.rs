@@ -217,6 +217,9 @@ pub struct Contacts {
     pub tangential_spring: Vec<f64>,
     /// 1 when the spring sits at the Coulomb cap.
     pub sliding: Vec<u8>,
+    /// M_r, the rolling torque on i (−M_r on j) (M L² T⁻²): one per contact
+    /// in runs with rolling resistance, empty otherwise.
+    pub rolling_torque: Vec<f64>,
 }
 
 impl Contacts {
@@ -235,10 +238,17 @@ impl Contacts {
             overlap,
             tangential_spring,
             sliding,
+            rolling_torque,
         } = self;
         pair.clear();
         sliding.clear();
-        for v in [normal_force, tangential_force, overlap, tangential_spring] {
+        for v in [
+            normal_force,
+            tangential_force,
+            overlap,
+            tangential_spring,
+            rolling_torque,
+        ] {
             v.clear();
         }
     }
@@ -256,6 +266,8 @@ pub struct WallContacts {
     pub overlap: Vec<f64>,
     pub tangential_spring: Vec<f64>,
     pub sliding: Vec<u8>,
+    /// M_r on the disc (M L² T⁻²), as for [`Contacts::rolling_torque`].
+    pub rolling_torque: Vec<f64>,
 }
 
 impl WallContacts {
@@ -275,11 +287,18 @@ impl WallContacts {
             overlap,
             tangential_spring,
             sliding,
+            rolling_torque,
         } = self;
         disc.clear();
         wall.clear();
         sliding.clear();
-        for v in [normal_force, tangential_force, overlap, tangential_spring] {
+        for v in [
+            normal_force,
+            tangential_force,
+            overlap,
+            tangential_spring,
+            rolling_torque,
+        ] {
             v.clear();
         }
     }

@@ -77,5 +77,9 @@ pub const CONTACT_FIELDS: [(&str, &str); 4] = [
     ("tangential_spring", unit::LENGTH),
 ];
 
+/// The per-contact dataset of runs with rolling resistance, beside the
+/// [`CONTACT_FIELDS`] (absent from the others).
+pub const ROLLING_TORQUE: (&str, &str) = ("rolling_torque", unit::TORQUE);
+
 /// The scene setting that records contacts, for messages.
 pub const RECORD_CONTACTS_SETTING: &str = "record.<phase>.contacts";

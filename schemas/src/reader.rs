@@ -651,7 +651,19 @@ impl Recording {
             overlap: f("overlap")?,
             tangential_spring: f("tangential_spring")?,
             sliding: self.rows(&format!("{c}/sliding"), first, count, 1, total)?,
+            rolling_torque: self.rolling_torques(c, (first, count, total))?,
         })
+    }
+
+    /// The [`layout::ROLLING_TORQUE`] rows `first..first + count` of contact
+    /// group `group`, or none in a run without rolling resistance.
+    fn rolling_torques(&self, group: &str, (first, count, total): (usize, usize, usize)) -> Result<Vec<f64>> {
+        let name = format!("{group}/{}", layout::ROLLING_TORQUE.0);
+        if self.file.link_exists(&name) {
+            self.rows::<f64>(&name, first, count, 1, total)
+        } else {
+            Ok(Vec::new())
+        }
     }
 
     /// The disc–wall contacts of frame `k`.
@@ -667,6 +679,7 @@ impl Recording {
             overlap: f("overlap")?,
             tangential_spring: f("tangential_spring")?,
             sliding: self.rows(&format!("{c}/sliding"), first, count, 1, total)?,
+            rolling_torque: self.rolling_torques(c, (first, count, total))?,
         })
     }
 
@@ -729,6 +742,9 @@ impl Recording {
             overlap: cf("overlap")?,
             tangential_spring: cf("tangential_spring")?,
             sliding: self.read_all(&format!("{cp}/sliding"), Some(rows))?,
+            // A checkpoint keeps what a restart needs; the rolling torque is
+            // derived from the state.
+            rolling_torque: Vec::new(),
         };
         let wp = format!("{base}/wall_contacts");
         let wrows = self.dataset(&format!("{wp}/sliding"))?.shape()[0];
@@ -741,6 +757,7 @@ impl Recording {
             overlap: wf("overlap")?,
             tangential_spring: wf("tangential_spring")?,
             sliding: self.read_all(&format!("{wp}/sliding"), Some(wrows))?,
+            rolling_torque: Vec::new(),
         };
         Ok(Frame {
             step: attr(&group, "step").unwrap_or(0),
@@ -769,6 +786,9 @@ impl Recording {
             grains: self.statics.grains(),
             discs_per_grain: self.statics.discs_per_grain as usize,
             contact_rows: ix.rows,
+            rolling_torque: self
+                .file
+                .link_exists(&format!("{}/{}", layout::CONTACTS, layout::ROLLING_TORQUE.0)),
             frames: (0..self.frames())
                 .map(|k| FrameIndex {
                     time: self.times[k],

@@ -27,6 +27,10 @@ pub struct WriteOptions {
     pub chunk_cache_bytes: usize,
     /// Write the XDMF sidecars beside the file at every flush.
     pub sidecars: bool,
+    /// The run has rolling resistance: each contact's rolling torque is
+    /// recorded ([`layout::ROLLING_TORQUE`]), and every recorded frame's
+    /// contacts must carry it.
+    pub rolling_torque: bool,
 }
 
 impl Default for WriteOptions {
@@ -36,6 +40,7 @@ impl Default for WriteOptions {
             compress_floats: false,
             chunk_cache_bytes: 256 << 10,
             sidecars: true,
+            rolling_torque: false,
         }
     }
 }
@@ -237,6 +242,8 @@ struct Ragged {
     wall_ds: Option<Dataset>,
     value_ds: [Dataset; 4],
     sliding_ds: Dataset,
+    /// [`layout::ROLLING_TORQUE`], in runs with rolling resistance.
+    rolling_ds: Option<Dataset>,
     first: Series<u64>,
     count: Series<u64>,
     recorded: Series<u8>,
@@ -249,6 +256,7 @@ struct Ragged {
     wall_index: Vec<u8>,
     values: [Vec<f64>; 4],
     sliding: Vec<u8>,
+    rolling: Vec<f64>,
 }
 
 impl Ragged {
@@ -272,6 +280,14 @@ impl Ragged {
             .try_into()
             .map_err(|_| hdf5::Error::from("four contact fields expected"))?;
         let sliding_ds = create_rows::<u8>(&group, "sliding", 1, opts)?;
+        let rolling_ds = if opts.rolling_torque {
+            let (field, u) = layout::ROLLING_TORQUE;
+            let ds = create_rows::<f64>(&group, field, 1, opts)?;
+            set_str(&ds, "unit", u)?;
+            Some(ds)
+        } else {
+            None
+        };
         let first = Series::create(&group, "first", &[], None, opts)?;
         let count = Series::create(&group, "count", &[], None, opts)?;
         let recorded = Series::create(&group, "recorded", &[], None, opts)?;
@@ -285,6 +301,7 @@ impl Ragged {
             wall_ds,
             value_ds,
             sliding_ds,
+            rolling_ds,
             first,
             count,
             recorded,
@@ -294,6 +311,7 @@ impl Ragged {
             wall_index: Vec::new(),
             values: Default::default(),
             sliding: Vec::new(),
+            rolling: Vec::new(),
         })
     }
 
@@ -313,6 +331,16 @@ impl Ragged {
                     buffer.extend_from_slice(data);
                 }
                 self.sliding.extend_from_slice(r.sliding);
+                if self.rolling_ds.is_some() {
+                    if r.rolling_torque.len() != r.sliding.len() {
+                        return Err(hdf5::Error::from(format!(
+                            "{} rolling torques for {} contacts in a run with rolling resistance",
+                            r.rolling_torque.len(),
+                            r.sliding.len()
+                        )));
+                    }
+                    self.rolling.extend_from_slice(r.rolling_torque);
+                }
                 self.rows += r.sliding.len();
                 r.sliding.len() as u64
             }
@@ -353,6 +381,10 @@ impl Ragged {
         }
         append_rows(&self.sliding_ds, at, 1, &self.sliding[..rows])?;
         self.sliding.drain(..rows);
+        if let Some(ds) = &self.rolling_ds {
+            append_rows(ds, at, 1, &self.rolling[..rows])?;
+            self.rolling.drain(..rows);
+        }
         self.written += rows;
         Ok(())
     }
@@ -364,6 +396,7 @@ struct ContactRows<'a> {
     wall_index: &'a [u8],
     values: [&'a [f64]; 4],
     sliding: &'a [u8],
+    rolling_torque: &'a [f64],
 }
 
 fn pair_rows(c: &Contacts) -> ContactRows<'_> {
@@ -372,6 +405,7 @@ fn pair_rows(c: &Contacts) -> ContactRows<'_> {
         wall_index: &[],
         values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
         sliding: &c.sliding,
+        rolling_torque: &c.rolling_torque,
     }
 }
 
@@ -381,6 +415,7 @@ fn wall_rows(c: &WallContacts) -> ContactRows<'_> {
         wall_index: &c.wall,
         values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
         sliding: &c.sliding,
+        rolling_torque: &c.rolling_torque,
     }
 }
 
@@ -896,6 +931,7 @@ impl Writer {
             grains: self.n_grains,
             discs_per_grain: self.discs_per_grain,
             contact_rows: self.contacts.rows,
+            rolling_torque: self.opts.rolling_torque,
             frames: self.index.clone(),
         }
     }

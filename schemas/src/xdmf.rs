@@ -32,6 +32,8 @@ pub struct SidecarInfo {
     pub discs_per_grain: usize,
     /// Rows of the flat contact datasets.
     pub contact_rows: usize,
+    /// The contacts carry [`layout::ROLLING_TORQUE`] (runs with rolling resistance).
+    pub rolling_torque: bool,
     pub frames: Vec<FrameIndex>,
 }
 
@@ -357,7 +359,8 @@ fn render_frame(rendered: &mut Rendered, file: &str, info: &SidecarInfo, k: usiz
         );
         out.push_str("</Topology>\n");
         geometry(out);
-        for (name, _) in layout::CONTACT_FIELDS.iter().take(3) {
+        let rolling = info.rolling_torque.then_some(layout::ROLLING_TORQUE);
+        for (name, _) in layout::CONTACT_FIELDS.iter().take(3).chain(rolling.as_ref()) {
             let _ = writeln!(
                 out,
                 "<Attribute Name=\"{name}\" AttributeType=\"Scalar\" Center=\"Cell\">"
@@ -449,6 +452,7 @@ mod tests {
             grains: 6 / discs_per_grain,
             discs_per_grain,
             contact_rows: 10 * frames.len(),
+            rolling_torque: false,
             frames,
         }
     }

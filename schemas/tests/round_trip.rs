@@ -93,14 +93,19 @@ fn a_file_takes_its_name_only_once_created_and_replaces_an_earlier_one() {
 /// Contact rows are written a whole chunk (8192 rows) at a time and the
 /// rest kept until the next flush: frames whose rows straddle chunk
 /// boundaries, a flush in the middle of a chunk and a frame without
-/// contacts all read back exactly.
+/// contacts all read back exactly, the rolling torques of a run with
+/// rolling resistance with them.
 #[test]
 fn contacts_across_chunks_and_flushes_round_trip_exactly() {
     let dir = std::env::temp_dir().join(format!("schemas-rt-chunks-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("run.h5");
     let st = statics(6, 1);
-    let mut w = Writer::create(&path, &st, &provenance(), WriteOptions::default()).unwrap();
+    let opts = WriteOptions {
+        rolling_torque: true,
+        ..WriteOptions::default()
+    };
+    let mut w = Writer::create(&path, &st, &provenance(), opts).unwrap();
     let frames: Vec<Frame> = (0..12)
         .map(|k| {
             let mut f = frame(&st, k, k != 7);
@@ -117,8 +122,12 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
                     overlap: v(1e-6),
                     tangential_spring: v(-1e-7),
                     sliding: (0..nc).map(|i| ((i + k) % 3 == 0) as u8).collect(),
+                    rolling_torque: v(0.125),
                 };
                 f.observables.contacts = nc as u64;
+            }
+            if let Some(c) = &mut f.wall_contacts {
+                c.rolling_torque = vec![0.5; c.len()];
             }
             f
         })
@@ -147,6 +156,7 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
                 ("tangential_force", &a.tangential_force, &b.tangential_force),
                 ("overlap", &a.overlap, &b.overlap),
                 ("tangential_spring", &a.tangential_spring, &b.tangential_spring),
+                ("rolling_torque", &a.rolling_torque, &b.rolling_torque),
             ] {
                 assert_eq!(first_bad(x, y), None, "frame {k}: {name} differs");
             }

@@ -97,7 +97,8 @@ impl Observer for Capture {
 
 #[test]
 fn recorded_frames_equal_the_engine_state_exactly() {
-    recorded_frames_equal_the_engine_state("exact", &[LINEAR]);
+    let out = recorded_frames_equal_the_engine_state("exact", &[LINEAR]);
+    std::fs::remove_dir_all(out.parent().unwrap()).ok();
 }
 
 /// With a flush interval far below a step's time the simulation hands the
@@ -107,10 +108,51 @@ fn recorded_frames_equal_the_engine_state_exactly() {
 /// reordered, and the frames the writer hands back are refilled exactly.
 #[test]
 fn frames_with_a_flush_interval_below_a_step_equal_the_engine_state_exactly() {
-    recorded_frames_equal_the_engine_state("handed-over", &[LINEAR, "record.flush_seconds=1e-6"]);
+    let out = recorded_frames_equal_the_engine_state("handed-over", &[LINEAR, "record.flush_seconds=1e-6"]);
+    std::fs::remove_dir_all(out.parent().unwrap()).ok();
 }
 
-fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) {
+/// With rolling resistance the contacts carry their rolling torques, read
+/// back exactly with the rest of the frame; each is the constant model's
+/// cap μ_r·R_r·|F_n| (or zero at ω_r = 0 exactly), against ω_r. A run
+/// without rolling resistance has no such dataset and reads none.
+#[test]
+fn rolling_torques_are_recorded_with_the_contacts() {
+    let rolling = ["contact.rolling.model=\"constant\"", "contact.rolling.friction=0.1"];
+    let out = recorded_frames_equal_the_engine_state("rolling", &[&[LINEAR][..], &rolling[..]].concat());
+    let rec = Recording::open(&out).unwrap();
+    let k = rec.frames() - 1;
+    let f = rec.frame(k, true).unwrap();
+    let (c, w) = (f.contacts.unwrap(), f.wall_contacts.unwrap());
+    assert!(c.len() > 20 && c.rolling_torque.len() == c.len() && w.rolling_torque.len() == w.len());
+    let r = &rec.statics.radius;
+    let spin = |i: u32| f.grain_angular_velocity[rec.statics.grain[i as usize] as usize];
+    for (n, p) in c.pair.iter().enumerate() {
+        let (i, j) = (p[0] as usize, p[1] as usize);
+        let cap = 0.1 * r[i] * r[j] / (r[i] + r[j]) * c.normal_force[n].abs();
+        let rate = spin(p[0]) - spin(p[1]);
+        let expected = if rate == 0.0 { 0.0 } else { -cap * rate.signum() };
+        assert!((c.rolling_torque[n] - expected).abs() <= 1e-12 * cap, "pair {n}");
+    }
+    for (n, &d) in w.disc.iter().enumerate() {
+        let cap = 0.1 * r[d as usize] * w.normal_force[n].abs();
+        let expected = if spin(d) == 0.0 { 0.0 } else { -cap * spin(d).signum() };
+        assert!(
+            (w.rolling_torque[n] - expected).abs() <= 1e-12 * cap,
+            "wall contact {n}"
+        );
+    }
+    let plain = workdir("no-rolling").join("run.h5");
+    run_ok(sim(&scene_file(plain.parent().unwrap()), &plain, &[LINEAR]));
+    let f = Recording::open(&plain).unwrap().frame(k.min(5), true).unwrap();
+    assert!(f.contacts.unwrap().rolling_torque.is_empty());
+    std::fs::remove_dir_all(out.parent().unwrap()).ok();
+    std::fs::remove_dir_all(plain.parent().unwrap()).ok();
+}
+
+/// Records the scene with `settings`, checks that every frame read back is
+/// the engine's state at that step, and returns the file (left in place).
+fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) -> PathBuf {
     let dir = workdir(name);
     let scene = scene_file(&dir);
     let out = dir.join("run.h5");
@@ -148,7 +190,7 @@ fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) {
     let last = rec.frame(rec.frames() - 1, false).unwrap();
     assert!((rec.summary.runout.unwrap() - sim::run::column::runout(&column.world)).abs() == 0.0);
     assert_eq!(last.disc_position[0], column.world.disc_positions_by_id()[0]);
-    std::fs::remove_dir_all(dir).ok();
+    out
 }
 
 #[test]

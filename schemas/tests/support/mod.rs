@@ -70,6 +70,7 @@ pub fn frame(st: &StaticData, k: usize, contacts: bool) -> Frame {
             overlap: v(nc, 3.0),
             tangential_spring: v(nc, 4.0),
             sliding: (0..nc).map(|i| (i % 2) as u8).collect(),
+            rolling_torque: Vec::new(),
         }),
         wall_contacts: contacts.then(|| WallContacts {
             disc: vec![0, 1],
@@ -79,6 +80,7 @@ pub fn frame(st: &StaticData, k: usize, contacts: bool) -> Frame {
             overlap: vec![1e-3, 2e-3],
             tangential_spring: vec![1e-4, -1e-4],
             sliding: vec![0, 1],
+            rolling_torque: Vec::new(),
         }),
     }
 }

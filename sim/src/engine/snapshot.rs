@@ -15,7 +15,8 @@ use crate::model::walls::{MAX_WALLS, Wall};
 const SLIDING_MARGIN: f64 = 1e-6;
 
 /// What a world's contact records are computed with besides its state: the
-/// law, the contact constants and the disc radii. The recorder's writer
+/// law, the contact constants, the disc radii and (for the rolling torque)
+/// each disc's grain. The recorder's writer
 /// thread keeps one, so that frames' contact records are built there
 /// ([`complete_frame`]) and not on the simulation's thread.
 #[derive(Clone, Debug)]
@@ -23,35 +24,57 @@ pub struct ContactModel {
     law: Law,
     contact: ContactParams,
     radius: Vec<f64>,
+    /// The grain id of each disc, by disc id.
+    grain: Vec<u32>,
 }
 
 impl ContactModel {
     pub fn of(world: &World) -> Self {
         let s = world.settings();
+        let n = world.numbering();
         let mut radius = Vec::new();
-        by_id(&world.numbering().disc_id, &world.discs.radius, &mut radius);
+        by_id(&n.disc_id, &world.discs.radius, &mut radius);
+        let mut grain = vec![0; radius.len()];
+        for (k, &id) in n.disc_id.iter().enumerate() {
+            grain[id as usize] = n.grain_id[world.discs.grain[k] as usize];
+        }
         ContactModel {
             law: s.law,
             contact: s.contact,
             radius,
+            grain,
         }
     }
 }
 
 /// One contact resolved at the current state without advancing its spring:
-/// (F_n, F_t, sliding).
-fn evaluate((law, contact): (&Law, &ContactParams), overlap: f64, approach_rate: f64, spring: f64) -> (f64, f64, u8) {
-    let f = ContactStep::new(*law, *contact, Springs::Hold).resolve::<true, false, false>(Approach {
+/// (F_n, F_t, sliding, M_r); `rolling` is its (ω_r, R_r), the rolling torque
+/// zero without rolling resistance.
+fn evaluate(
+    (law, contact): (&Law, &ContactParams),
+    overlap: f64,
+    approach_rate: f64,
+    spring: f64,
+    (rolling_rate, rolling_radius): (f64, f64),
+) -> (f64, f64, u8, f64) {
+    let a = Approach {
         touching: true,
         overlap,
         approach_rate,
         tangential_velocity: 0.0,
         spring,
-        ..Approach::default()
-    });
+        rolling_rate,
+        rolling_radius,
+    };
+    let step = ContactStep::new(*law, *contact, Springs::Hold);
+    let f = if contact.rolling.on() {
+        step.resolve::<true, true, false>(a)
+    } else {
+        step.resolve::<true, false, false>(a)
+    };
     let cap = contact.friction * f.normal.abs();
     let sliding = contact.friction > 0.0 && contact.tangential_stiffness * spring.abs() >= cap * (1.0 - SLIDING_MARGIN);
-    (f.normal, f.tangential, u8::from(sliding))
+    (f.normal, f.tangential, u8::from(sliding), f.rolling_torque)
 }
 
 /// The pairs, springs and walls of a world at a frame, in the discs' ids:
@@ -92,17 +115,20 @@ impl ContactInputs {
 }
 
 /// The contacts (δ > 0) of `sources` at disc positions and velocities `p`
-/// and `v` (interleaved) with their forces as the next force evaluation would
-/// give them, and their tangential springs, into `c` and `w` (their buffers
-/// reused).
+/// and `v` (interleaved) and grain angular velocities `omega` with their
+/// forces as the next force evaluation would give them, their tangential
+/// springs and, with rolling resistance, their rolling torques, into `c` and
+/// `w` (their buffers reused).
 fn records_into(
-    model: (&Law, &ContactParams, &[f64]),
-    (p, v): (&[f64], &[f64]),
+    model: &ContactModel,
+    (p, v, omega): (&[f64], &[f64], &[f64]),
     sources: ContactSources,
     c: &mut Contacts,
     w: &mut WallContacts,
 ) {
-    let (law, contact, r) = model;
+    let (law, contact, r) = (&model.law, &model.contact, &model.radius[..]);
+    let rolling = contact.rolling.on();
+    let spin = |i: usize| omega[model.grain[i] as usize];
     c.clear();
     for (pair, &spring) in sources.pairs.iter().zip(sources.springs) {
         let (i, j) = (pair[0] as usize, pair[1] as usize);
@@ -114,13 +140,17 @@ fn records_into(
         }
         let (nx, ny) = (dx / dist, dy / dist);
         let approach = -((v[2 * i] - v[2 * j]) * nx + (v[2 * i + 1] - v[2 * j + 1]) * ny);
-        let (fnorm, ftan, sliding) = evaluate((law, contact), overlap, approach, spring);
+        let roll = (spin(i) - spin(j), r[i] * r[j] / (r[i] + r[j]));
+        let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, roll);
         c.pair.push([i as u32, j as u32]);
         c.normal_force.push(fnorm);
         c.tangential_force.push(ftan);
         c.overlap.push(overlap);
         c.tangential_spring.push(spring);
         c.sliding.push(sliding);
+        if rolling {
+            c.rolling_torque.push(torque);
+        }
     }
     w.clear();
     for (k, wall) in sources.walls.iter().enumerate().filter(|(_, w)| w.active) {
@@ -131,7 +161,7 @@ fn records_into(
             }
             let approach = -(v[2 * i] * wall.normal[0] + v[2 * i + 1] * wall.normal[1]);
             let spring = sources.wall_springs[i][k];
-            let (fnorm, ftan, sliding) = evaluate((law, contact), overlap, approach, spring);
+            let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, (spin(i), r[i]));
             w.disc.push(i as u32);
             w.wall.push(k as u8);
             w.normal_force.push(fnorm);
@@ -139,6 +169,9 @@ fn records_into(
             w.overlap.push(overlap);
             w.tangential_spring.push(spring);
             w.sliding.push(sliding);
+            if rolling {
+                w.rolling_torque.push(torque);
+            }
         }
     }
 }
@@ -195,9 +228,11 @@ impl World {
         let model = ContactModel::of(self);
         let mut inputs = ContactInputs::default();
         contact_inputs_into(self, &mut inputs);
+        let mut omega = Vec::new();
+        by_id(&self.numbering().grain_id, &self.grains.omega, &mut omega);
         records_into(
-            (&model.law, &model.contact, &model.radius),
-            (&self.disc_positions_by_id(), &self.disc_velocities_now()),
+            &model,
+            (&self.disc_positions_by_id(), &self.disc_velocities_now(), &omega),
             inputs.sources(),
             &mut c,
             &mut w,
@@ -363,7 +398,7 @@ pub fn fill_frame_deferred(world: &World, phase: u8, time: f64, f: &mut Frame, i
 /// by [`fill_frame_deferred`] with `inputs`: the frame is then the one
 /// [`fill_frame`] gives, to the bit.
 pub fn complete_frame(model: &ContactModel, inputs: &ContactInputs, f: &mut Frame) {
-    add_contacts((&model.law, &model.contact, &model.radius), inputs.sources(), f);
+    add_contacts(model, inputs.sources(), f);
 }
 
 /// Everything of a frame but the contact records, the elastic energy and the
@@ -404,11 +439,16 @@ fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
 /// The contact records of `sources` at the frame's disc positions and
 /// velocities into the frame, with the elastic energy and the contact count
 /// they give (one pass over the records).
-fn add_contacts(model: (&Law, &ContactParams, &[f64]), sources: ContactSources, f: &mut Frame) {
+fn add_contacts(model: &ContactModel, sources: ContactSources, f: &mut Frame) {
     let c = f.contacts.get_or_insert_with(Contacts::default);
     let w = f.wall_contacts.get_or_insert_with(WallContacts::default);
-    records_into(model, (&f.disc_position, &f.disc_velocity), sources, c, w);
-    let (law, contact, _) = model;
+    let state = (
+        &f.disc_position[..],
+        &f.disc_velocity[..],
+        &f.grain_angular_velocity[..],
+    );
+    records_into(model, state, sources, c, w);
+    let (law, contact) = (&model.law, &model.contact);
     let kt = contact.tangential_stiffness;
     let energy = |overlap: &[f64], spring: &[f64]| -> f64 {
         overlap

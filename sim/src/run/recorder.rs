@@ -167,6 +167,7 @@ impl Recorder {
         let opts = WriteOptions {
             compression: settings.compression,
             compress_floats: settings.compress_floats,
+            rolling_torque: column.world.settings().contact.rolling.on(),
             ..WriteOptions::default()
         };
         let (sender, receiver) = channel::<Message>();
