@@ -396,7 +396,15 @@ where
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("{e}");
     root.fill(&WHITE).map_err(err)?;
-    let ((x0, x1), (y0, y1)) = bounds(series);
+    let ((x0, x1), (y0, mut y1)) = bounds(series);
+    if bars.is_none() {
+        // Room above the points for the legend in the upper right corner:
+        // its rows (about 22 pixels each and a margin) out of the plot's
+        // height (the picture's less caption and axis labels, about 110).
+        let plot = (root.dim_in_pixel().1 as f64 - 110.0).max(100.0);
+        let legend = ((22 * series.len() + 24) as f64 / plot).min(0.5);
+        y1 += (y1 - y0) * legend / (1.0 - legend);
+    }
     let caption = |b: &mut ChartBuilder<DB>| {
         b.caption(title, ("sans-serif", 24))
             .margin(15)
