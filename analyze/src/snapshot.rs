@@ -250,6 +250,7 @@ pub fn movie(
 ) -> anyhow::Result<()> {
     anyhow::ensure!(!frames.is_empty(), "{}: no frame to draw", rec.path().display());
     anyhow::ensure!(fps > 0.0 && fps <= 100.0, "--fps must be in (0, 100], not {fps}");
+    schemas::refuse_special(path)?;
     crate::plot::register_font();
     let (span, height) = extent(rec, frames)?;
     let (scale, tall) = layout(width, span, height);
@@ -283,7 +284,7 @@ pub fn movie(
                 each(k, &mut |f, pic| paint(root.clone(), rec, f, pic, &title(f)))?;
             }
             drop(root);
-            std::fs::rename(&partial, path)?;
+            schemas::rename_into_place(&partial, path)?;
         }
         "mp4" => {
             let ffmpeg = which("ffmpeg").ok_or_else(|| {
@@ -317,7 +318,7 @@ pub fn movie(
                 path.display(),
                 String::from_utf8_lossy(&out.stderr)
             );
-            std::fs::rename(&partial, path)?;
+            schemas::rename_into_place(&partial, path)?;
         }
         other => anyhow::bail!("{}: movie type {other:?} unknown: use .gif or .mp4", path.display()),
     }

@@ -176,8 +176,13 @@ pub fn significant(v: f64, digits: usize) -> String {
 }
 
 /// Writes `bytes` to `path` through a temporary file, so that a file under
-/// its final name is complete.
+/// its final name is complete. A path that exists and is not a regular
+/// file (`/dev/null`, `/dev/stdout`, a pipe) is written to directly: a
+/// rename would replace the device or pipe itself with a file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return std::fs::OpenOptions::new().write(true).open(path)?.write_all(bytes);
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
@@ -193,6 +198,28 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A table written to a pipe goes into the pipe, which stays a pipe (a
+    /// rename over `/dev/null` once turned it into a regular file, and every
+    /// later reader of `/dev/null` read the text written to it).
+    #[test]
+    fn a_pipe_or_device_is_written_to_not_replaced() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = std::env::temp_dir().join(format!("analyze-pipe-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("out.csv");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(&fifo).unwrap())
+        };
+        write_atomically(&fifo, b"a,b\n1,2\n").unwrap();
+        // Before joining: a replaced pipe would leave the reader waiting.
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+        assert_eq!(reader.join().unwrap(), b"a,b\n1,2\n");
+        std::fs::remove_dir_all(dir).ok();
+    }
 
     #[test]
     fn csv_json_and_text_hold_the_same_values() {

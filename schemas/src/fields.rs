@@ -153,7 +153,7 @@ impl FieldWriter {
         set_scalar(&file, "complete", 1u8)?;
         file.flush()?;
         drop((time, datasets, file));
-        std::fs::rename(&partial, &path)
+        crate::rename_into_place(&partial, &path)
             .map_err(|e| hdf5::Error::from(format!("cannot rename {} to it: {e}", partial.display())))?;
         Ok(path)
     }
@@ -250,7 +250,7 @@ pub fn write_sidecars(h5: &Path, grid: FieldGrid, times: &[f64], fields: &[(&str
         let text = sidecar_text(&name, grid, times, fields, pipe);
         let partial = partial_path(&path);
         std::fs::write(&partial, text)?;
-        std::fs::rename(&partial, &path)?;
+        crate::rename_into_place(&partial, &path)?;
     }
     Ok(())
 }

@@ -30,6 +30,30 @@ pub const FINAL_STATE_COLUMNS: [(&str, &str); 9] = [
 ];
 
 /// The current time as RFC 3339 in UTC, e.g. `2026-12-14T03:36:25Z`.
+/// Refuses an output path that exists and is not a regular file (a device
+/// such as `/dev/null`, a pipe, a folder): writing a partial file and
+/// renaming it there would replace the device or pipe itself (as
+/// `/dev/null` once was, after which every reader of it read that output).
+pub fn refuse_special(path: &std::path::Path) -> std::io::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if !m.is_file() && !m.file_type().is_symlink() => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{}: exists and is not a regular file (a device, pipe or folder); give a file name",
+                path.display()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Renames the finished `partial` to `path`, refusing a `path` that
+/// [`refuse_special`] refuses.
+pub fn rename_into_place(partial: &std::path::Path, path: &std::path::Path) -> std::io::Result<()> {
+    refuse_special(path)?;
+    std::fs::rename(partial, path)
+}
+
 pub fn now_rfc3339() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)

@@ -492,6 +492,7 @@ impl Writer {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| hdf5::Error::from(e.to_string()))?;
         }
+        crate::refuse_special(path).map_err(|e| hdf5::Error::from(e.to_string()))?;
         // A file of that name from an earlier run goes first, sidecars too, so
         // that it cannot pass for this run's if this one dies being created.
         let (xdmf3, xdmf2) = crate::xdmf::sidecar_paths(path);
@@ -505,7 +506,7 @@ impl Writer {
         }
         let partial = partial_path(path);
         let built = Writer::build(path, &partial, st, prov, opts).and_then(|w| {
-            std::fs::rename(&partial, path)
+            crate::rename_into_place(&partial, path)
                 .map_err(|e| hdf5::Error::from(format!("cannot rename {} to it: {e}", partial.display())))?;
             Ok(w)
         });

@@ -191,7 +191,7 @@ impl Sidecars {
             let text = assemble(rendered, info, dialect);
             let tmp = path.with_extension("xdmf.partial");
             std::fs::write(&tmp, text)?;
-            std::fs::rename(&tmp, &path)?;
+            crate::rename_into_place(&tmp, &path)?;
         }
         self.frames.extend_from_slice(&info.frames[from..]);
         Ok(())

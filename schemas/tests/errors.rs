@@ -113,3 +113,29 @@ fn steps_that_go_back_are_unwritten_rows_and_refused() {
         "{e}"
     );
 }
+
+/// A recording is never written over a device or pipe: the writer refuses a
+/// path that exists and is not a regular file (renaming its partial file
+/// there would replace `/dev/null` itself), and the pipe stays a pipe.
+#[test]
+fn a_recording_is_not_written_over_a_pipe() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = std::env::temp_dir().join(format!("schemas-pipe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("run.h5");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let st = support::statics(4, 1);
+    let e = match Writer::create(&fifo, &st, &support::provenance(), WriteOptions::default()) {
+        Ok(_) => panic!("a recording was written over a pipe"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("not a regular file"), "{e}");
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    std::fs::remove_dir_all(dir).ok();
+}

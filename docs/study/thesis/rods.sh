@@ -14,7 +14,7 @@ mkdir -p "$doc"
 cp "$out/index.csv" "$doc/index.csv"
 completed=()
 for f in "$out"/run-*.h5; do
-  if "$analyze" summary "$f" --csv /dev/null > /dev/null 2>&1; then completed+=("$f"); else echo "left out: $f" >&2; fi
+  if "$analyze" summary "$f" > /dev/null 2>&1; then completed+=("$f"); else echo "left out: $f" >&2; fi
 done
 "$analyze" summary "${completed[@]}" --csv "$doc/summary.csv" > /dev/null
 python3 docs/study/thesis/geometry.py "$doc/index.csv" "$doc/summary.csv" --rods > "$doc/geometry.md"

@@ -19,7 +19,7 @@ pub fn write_atomically(path: &Path, body: impl FnOnce(&mut dyn Write) -> std::i
         body(&mut f)?;
         f.flush()?;
     }
-    std::fs::rename(&tmp, path)
+    schemas::rename_into_place(&tmp, path)
 }
 
 /// Final state of every disc: disc, grain, x, y, radius, vx, vy, theta, omega.

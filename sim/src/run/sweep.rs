@@ -333,7 +333,7 @@ pub fn state(run: &Run, dir: &Path) -> RunState {
 pub fn write_shared(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension(format!("partial-{}", std::process::id()));
     std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+    schemas::rename_into_place(&tmp, path)
 }
 
 /// How one run of a sweep ended.
