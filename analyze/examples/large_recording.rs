@@ -91,6 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 tangential_spring: vec![0.0; m],
                 sliding: vec![0; m],
                 rolling_torque: Vec::new(),
+                rolling_spring: Vec::new(),
             }),
             wall_contacts: with_contacts.then(|| WallContacts {
                 disc: floor.clone(),
@@ -101,6 +102,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 tangential_spring: vec![0.0; floor.len()],
                 sliding: vec![0; floor.len()],
                 rolling_torque: Vec::new(),
+                rolling_spring: Vec::new(),
             }),
         };
         w.append(&f)?;

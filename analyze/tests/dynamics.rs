@@ -141,6 +141,7 @@ fn scripted(with_contacts: bool) -> Vec<Frame> {
                     tangential_spring: vec![0.0; pairs.len()],
                     sliding: vec![0; pairs.len()],
                     rolling_torque: Vec::new(),
+                    rolling_spring: Vec::new(),
                     pair: pairs,
                 });
                 f.wall_contacts = Some(WallContacts {
@@ -152,6 +153,7 @@ fn scripted(with_contacts: bool) -> Vec<Frame> {
                     tangential_spring: vec![0.0],
                     sliding: vec![0],
                     rolling_torque: Vec::new(),
+                    rolling_spring: Vec::new(),
                 });
             }
             f

@@ -143,6 +143,7 @@ fn force_chains_join_the_centres_and_the_wall_contact_points() {
         tangential_spring: vec![0.0; 3],
         sliding: vec![0; 3],
         rolling_torque: Vec::new(),
+        rolling_spring: Vec::new(),
     });
     f.wall_contacts = Some(WallContacts {
         disc: vec![3],
@@ -153,6 +154,7 @@ fn force_chains_join_the_centres_and_the_wall_contact_points() {
         tangential_spring: vec![0.0],
         sliding: vec![0],
         rolling_torque: Vec::new(),
+        rolling_spring: Vec::new(),
     });
     w.append(&f).unwrap();
     w.finish(&Status::Completed).unwrap();

@@ -51,6 +51,7 @@ fn frame(k: usize) -> Frame {
             tangential_spring: v(CONTACTS),
             sliding: vec![0; CONTACTS],
             rolling_torque: Vec::new(),
+            rolling_spring: Vec::new(),
         }),
         wall_contacts: Some(WallContacts::default()),
     }

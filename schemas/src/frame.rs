@@ -220,6 +220,10 @@ pub struct Contacts {
     /// M_r, the rolling torque on i (−M_r on j) (M L² T⁻²): one per contact
     /// in runs with rolling resistance, empty otherwise.
     pub rolling_torque: Vec<f64>,
+    /// θ_r, the rolling spring (rad, the integral of ω_i − ω_j): restart
+    /// state, one per contact in runs with EPSD rolling resistance, empty
+    /// otherwise.
+    pub rolling_spring: Vec<f64>,
 }
 
 impl Contacts {
@@ -239,6 +243,7 @@ impl Contacts {
             tangential_spring,
             sliding,
             rolling_torque,
+            rolling_spring,
         } = self;
         pair.clear();
         sliding.clear();
@@ -248,6 +253,7 @@ impl Contacts {
             overlap,
             tangential_spring,
             rolling_torque,
+            rolling_spring,
         ] {
             v.clear();
         }
@@ -268,6 +274,8 @@ pub struct WallContacts {
     pub sliding: Vec<u8>,
     /// M_r on the disc (M L² T⁻²), as for [`Contacts::rolling_torque`].
     pub rolling_torque: Vec<f64>,
+    /// θ_r of the disc against the wall (rad), as for [`Contacts::rolling_spring`].
+    pub rolling_spring: Vec<f64>,
 }
 
 impl WallContacts {
@@ -288,6 +296,7 @@ impl WallContacts {
             tangential_spring,
             sliding,
             rolling_torque,
+            rolling_spring,
         } = self;
         disc.clear();
         wall.clear();
@@ -298,6 +307,7 @@ impl WallContacts {
             overlap,
             tangential_spring,
             rolling_torque,
+            rolling_spring,
         ] {
             v.clear();
         }

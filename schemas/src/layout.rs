@@ -81,5 +81,9 @@ pub const CONTACT_FIELDS: [(&str, &str); 4] = [
 /// [`CONTACT_FIELDS`] (absent from the others).
 pub const ROLLING_TORQUE: (&str, &str) = ("rolling_torque", unit::TORQUE);
 
+/// The per-contact rolling spring θ_r of runs with EPSD rolling resistance
+/// (restart state, as the tangential spring), beside [`ROLLING_TORQUE`].
+pub const ROLLING_SPRING: (&str, &str) = ("rolling_spring", unit::ANGLE);
+
 /// The scene setting that records contacts, for messages.
 pub const RECORD_CONTACTS_SETTING: &str = "record.<phase>.contacts";

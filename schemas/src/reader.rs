@@ -651,14 +651,21 @@ impl Recording {
             overlap: f("overlap")?,
             tangential_spring: f("tangential_spring")?,
             sliding: self.rows(&format!("{c}/sliding"), first, count, 1, total)?,
-            rolling_torque: self.rolling_torques(c, (first, count, total))?,
+            rolling_torque: self.optional_rows(c, layout::ROLLING_TORQUE.0, (first, count, total))?,
+            rolling_spring: self.optional_rows(c, layout::ROLLING_SPRING.0, (first, count, total))?,
         })
     }
 
-    /// The [`layout::ROLLING_TORQUE`] rows `first..first + count` of contact
-    /// group `group`, or none in a run without rolling resistance.
-    fn rolling_torques(&self, group: &str, (first, count, total): (usize, usize, usize)) -> Result<Vec<f64>> {
-        let name = format!("{group}/{}", layout::ROLLING_TORQUE.0);
+    /// The rows `first..first + count` of the optional per-contact dataset
+    /// `field` of contact group `group` ([`layout::ROLLING_TORQUE`],
+    /// [`layout::ROLLING_SPRING`]), or none in a run without it.
+    fn optional_rows(
+        &self,
+        group: &str,
+        field: &str,
+        (first, count, total): (usize, usize, usize),
+    ) -> Result<Vec<f64>> {
+        let name = format!("{group}/{field}");
         if self.file.link_exists(&name) {
             self.rows::<f64>(&name, first, count, 1, total)
         } else {
@@ -679,7 +686,8 @@ impl Recording {
             overlap: f("overlap")?,
             tangential_spring: f("tangential_spring")?,
             sliding: self.rows(&format!("{c}/sliding"), first, count, 1, total)?,
-            rolling_torque: self.rolling_torques(c, (first, count, total))?,
+            rolling_torque: self.optional_rows(c, layout::ROLLING_TORQUE.0, (first, count, total))?,
+            rolling_spring: self.optional_rows(c, layout::ROLLING_SPRING.0, (first, count, total))?,
         })
     }
 
@@ -745,6 +753,7 @@ impl Recording {
             // A checkpoint keeps what a restart needs; the rolling torque is
             // derived from the state.
             rolling_torque: Vec::new(),
+            rolling_spring: self.checkpoint_rolling_springs(&cp, rows)?,
         };
         let wp = format!("{base}/wall_contacts");
         let wrows = self.dataset(&format!("{wp}/sliding"))?.shape()[0];
@@ -758,6 +767,7 @@ impl Recording {
             tangential_spring: wf("tangential_spring")?,
             sliding: self.read_all(&format!("{wp}/sliding"), Some(wrows))?,
             rolling_torque: Vec::new(),
+            rolling_spring: self.checkpoint_rolling_springs(&wp, wrows)?,
         };
         Ok(Frame {
             step: attr(&group, "step").unwrap_or(0),
@@ -776,6 +786,17 @@ impl Recording {
             contacts: Some(contacts),
             wall_contacts: Some(wall_contacts),
         })
+    }
+
+    /// The rolling springs of a checkpoint's contact group `group` of
+    /// `rows` contacts, or none when it has none (no EPSD rolling resistance).
+    fn checkpoint_rolling_springs(&self, group: &str, rows: usize) -> Result<Vec<f64>> {
+        let name = format!("{group}/{}", layout::ROLLING_SPRING.0);
+        if self.file.link_exists(&name) {
+            self.read_all(&name, Some(rows))
+        } else {
+            Ok(Vec::new())
+        }
     }
 
     /// What the XDMF sidecars of this file reference (to write them again).

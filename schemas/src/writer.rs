@@ -31,6 +31,10 @@ pub struct WriteOptions {
     /// recorded ([`layout::ROLLING_TORQUE`]), and every recorded frame's
     /// contacts must carry it.
     pub rolling_torque: bool,
+    /// The run has EPSD rolling resistance: each contact's rolling spring
+    /// is recorded too ([`layout::ROLLING_SPRING`]), and every recorded
+    /// frame's contacts must carry it.
+    pub rolling_spring: bool,
 }
 
 impl Default for WriteOptions {
@@ -41,6 +45,7 @@ impl Default for WriteOptions {
             chunk_cache_bytes: 256 << 10,
             sidecars: true,
             rolling_torque: false,
+            rolling_spring: false,
         }
     }
 }
@@ -244,6 +249,7 @@ struct Ragged {
     sliding_ds: Dataset,
     /// [`layout::ROLLING_TORQUE`], in runs with rolling resistance.
     rolling_ds: Option<Dataset>,
+    roll_spring_ds: Option<Dataset>,
     first: Series<u64>,
     count: Series<u64>,
     recorded: Series<u8>,
@@ -257,6 +263,7 @@ struct Ragged {
     values: [Vec<f64>; 4],
     sliding: Vec<u8>,
     rolling: Vec<f64>,
+    roll_springs: Vec<f64>,
 }
 
 impl Ragged {
@@ -280,14 +287,16 @@ impl Ragged {
             .try_into()
             .map_err(|_| hdf5::Error::from("four contact fields expected"))?;
         let sliding_ds = create_rows::<u8>(&group, "sliding", 1, opts)?;
-        let rolling_ds = if opts.rolling_torque {
-            let (field, u) = layout::ROLLING_TORQUE;
+        let optional = |on: bool, (field, u): (&str, &str)| -> Result<Option<Dataset>> {
+            if !on {
+                return Ok(None);
+            }
             let ds = create_rows::<f64>(&group, field, 1, opts)?;
             set_str(&ds, "unit", u)?;
-            Some(ds)
-        } else {
-            None
+            Ok(Some(ds))
         };
+        let rolling_ds = optional(opts.rolling_torque, layout::ROLLING_TORQUE)?;
+        let roll_spring_ds = optional(opts.rolling_spring, layout::ROLLING_SPRING)?;
         let first = Series::create(&group, "first", &[], None, opts)?;
         let count = Series::create(&group, "count", &[], None, opts)?;
         let recorded = Series::create(&group, "recorded", &[], None, opts)?;
@@ -302,6 +311,7 @@ impl Ragged {
             value_ds,
             sliding_ds,
             rolling_ds,
+            roll_spring_ds,
             first,
             count,
             recorded,
@@ -312,6 +322,7 @@ impl Ragged {
             values: Default::default(),
             sliding: Vec::new(),
             rolling: Vec::new(),
+            roll_springs: Vec::new(),
         })
     }
 
@@ -340,6 +351,16 @@ impl Ragged {
                         )));
                     }
                     self.rolling.extend_from_slice(r.rolling_torque);
+                }
+                if self.roll_spring_ds.is_some() {
+                    if r.rolling_spring.len() != r.sliding.len() {
+                        return Err(hdf5::Error::from(format!(
+                            "{} rolling springs for {} contacts in a run with EPSD rolling resistance",
+                            r.rolling_spring.len(),
+                            r.sliding.len()
+                        )));
+                    }
+                    self.roll_springs.extend_from_slice(r.rolling_spring);
                 }
                 self.rows += r.sliding.len();
                 r.sliding.len() as u64
@@ -385,6 +406,10 @@ impl Ragged {
             append_rows(ds, at, 1, &self.rolling[..rows])?;
             self.rolling.drain(..rows);
         }
+        if let Some(ds) = &self.roll_spring_ds {
+            append_rows(ds, at, 1, &self.roll_springs[..rows])?;
+            self.roll_springs.drain(..rows);
+        }
         self.written += rows;
         Ok(())
     }
@@ -397,6 +422,7 @@ struct ContactRows<'a> {
     values: [&'a [f64]; 4],
     sliding: &'a [u8],
     rolling_torque: &'a [f64],
+    rolling_spring: &'a [f64],
 }
 
 fn pair_rows(c: &Contacts) -> ContactRows<'_> {
@@ -406,6 +432,7 @@ fn pair_rows(c: &Contacts) -> ContactRows<'_> {
         values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
         sliding: &c.sliding,
         rolling_torque: &c.rolling_torque,
+        rolling_spring: &c.rolling_spring,
     }
 }
 
@@ -416,6 +443,7 @@ fn wall_rows(c: &WallContacts) -> ContactRows<'_> {
         values: [&c.normal_force, &c.tangential_force, &c.overlap, &c.tangential_spring],
         sliding: &c.sliding,
         rolling_torque: &c.rolling_torque,
+        rolling_spring: &c.rolling_spring,
     }
 }
 
@@ -847,6 +875,10 @@ impl Writer {
             static_1d(&cg, field, data, Some(u))?;
         }
         static_1d(&cg, "sliding", &c.sliding, None)?;
+        if !c.rolling_spring.is_empty() {
+            let (field, u) = layout::ROLLING_SPRING;
+            static_1d(&cg, field, &c.rolling_spring, Some(u))?;
+        }
         let wg = g.create_group("wall_contacts")?;
         static_1d(&wg, "disc", &w.disc, None)?;
         static_1d(&wg, "wall", &w.wall, None)?;
@@ -855,6 +887,10 @@ impl Writer {
             static_1d(&wg, field, data, Some(u))?;
         }
         static_1d(&wg, "sliding", &w.sliding, None)?;
+        if !w.rolling_spring.is_empty() {
+            let (field, u) = layout::ROLLING_SPRING;
+            static_1d(&wg, field, &w.rolling_spring, Some(u))?;
+        }
         Ok(())
     }
 

@@ -56,18 +56,21 @@ fn written(grains: usize, nl: usize) -> BTreeMap<String, String> {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("doc.h5");
     let st = support::statics(grains, nl);
-    // With rolling resistance: its per-contact datasets are written too.
+    // With EPSD rolling resistance: its per-contact datasets are written too.
     let opts = WriteOptions {
         rolling_torque: true,
+        rolling_spring: true,
         ..WriteOptions::default()
     };
     let mut w = Writer::create(&path, &st, &support::provenance(), opts).unwrap();
     let mut f = support::frame(&st, 0, true);
     for c in f.contacts.iter_mut() {
         c.rolling_torque = vec![0.01; c.len()];
+        c.rolling_spring = vec![0.001; c.len()];
     }
     for c in f.wall_contacts.iter_mut() {
         c.rolling_torque = vec![-0.01; c.len()];
+        c.rolling_spring = vec![-0.001; c.len()];
     }
     if nl == 1 {
         f.grain_position = f.disc_position.clone();

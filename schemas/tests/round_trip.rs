@@ -93,8 +93,8 @@ fn a_file_takes_its_name_only_once_created_and_replaces_an_earlier_one() {
 /// Contact rows are written a whole chunk (8192 rows) at a time and the
 /// rest kept until the next flush: frames whose rows straddle chunk
 /// boundaries, a flush in the middle of a chunk and a frame without
-/// contacts all read back exactly, the rolling torques of a run with
-/// rolling resistance with them.
+/// contacts all read back exactly, the rolling torques and springs of a
+/// run with EPSD rolling resistance with them.
 #[test]
 fn contacts_across_chunks_and_flushes_round_trip_exactly() {
     let dir = std::env::temp_dir().join(format!("schemas-rt-chunks-{}", std::process::id()));
@@ -103,6 +103,7 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
     let st = statics(6, 1);
     let opts = WriteOptions {
         rolling_torque: true,
+        rolling_spring: true,
         ..WriteOptions::default()
     };
     let mut w = Writer::create(&path, &st, &provenance(), opts).unwrap();
@@ -123,11 +124,13 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
                     tangential_spring: v(-1e-7),
                     sliding: (0..nc).map(|i| ((i + k) % 3 == 0) as u8).collect(),
                     rolling_torque: v(0.125),
+                    rolling_spring: v(-0.0625),
                 };
                 f.observables.contacts = nc as u64;
             }
             if let Some(c) = &mut f.wall_contacts {
                 c.rolling_torque = vec![0.5; c.len()];
+                c.rolling_spring = vec![-0.75; c.len()];
             }
             f
         })
@@ -157,6 +160,7 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
                 ("overlap", &a.overlap, &b.overlap),
                 ("tangential_spring", &a.tangential_spring, &b.tangential_spring),
                 ("rolling_torque", &a.rolling_torque, &b.rolling_torque),
+                ("rolling_spring", &a.rolling_spring, &b.rolling_spring),
             ] {
                 assert_eq!(first_bad(x, y), None, "frame {k}: {name} differs");
             }

@@ -7,7 +7,9 @@
 use sim::engine::batch::{BATCH, LaneForces, Lanes, compute};
 use sim::engine::forces::{ContactTotals, DiscState, wall_force};
 use sim::model::contact::law::{ElasticLaw, Hertz, Linear, Wca};
+use sim::model::contact::rolling::{self, DiscInertia, rolling_inertia, wall_rolling_inertia};
 use sim::model::contact::{Approach, ContactParams, ContactStep, Response, RollingModel, RollingParams, Springs};
+use sim::model::grains::MassShape;
 use sim::model::rng::Rng;
 use sim::model::walls::Wall;
 
@@ -29,12 +31,15 @@ fn random_lanes(rng: &mut Rng) -> Lanes {
         lanes.wi[k] = rng.range(-3.0, 3.0);
         lanes.wj[k] = rng.range(-3.0, 3.0);
         lanes.xi[k] = rng.range(-0.02, 0.02);
+        // Rolling springs up to about twice the EPSD cap's.
+        lanes.roll[k] = rng.range(-1.0, 1.0);
     }
     lanes
 }
 
-/// The relative motion of lane k as the pair pass defines it (MODEL.md §3).
-fn pair_approach(l: &Lanes, k: usize) -> (Approach, [f64; 2], [f64; 2]) {
+/// The relative motion of lane k as the pair pass defines it (MODEL.md §3),
+/// for discs of J + m·r² given by `inertia`.
+fn pair_approach(l: &Lanes, k: usize, inertia: &DiscInertia) -> (Approach, [f64; 2], [f64; 2]) {
     let (dx, dy) = (l.dx[k], l.dy[k]);
     let reach = l.ri[k] + l.rj[k];
     let dist2 = dx * dx + dy * dy;
@@ -52,11 +57,13 @@ fn pair_approach(l: &Lanes, k: usize) -> (Approach, [f64; 2], [f64; 2]) {
         spring: l.xi[k],
         rolling_rate: l.wi[k] - l.wj[k],
         rolling_radius: l.ri[k] * l.rj[k] / (l.ri[k] + l.rj[k]),
+        rolling_inertia: rolling_inertia(l.ri[k], l.rj[k], inertia),
+        rolling_spring: l.roll[k],
     };
     (a, n, arms)
 }
 
-fn bits(r: &Response) -> [u64; 8] {
+fn bits(r: &Response) -> [u64; 9] {
     [
         r.normal,
         r.tangential,
@@ -65,7 +72,8 @@ fn bits(r: &Response) -> [u64; 8] {
         r.damping_power,
         r.friction_work,
         r.rolling_torque,
-        r.rolling_power,
+        r.rolling_spring,
+        r.rolling_work,
     ]
     .map(f64::to_bits)
 }
@@ -108,7 +116,9 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, co
         let before = lanes;
         let mut out = LaneForces::default();
         compute::<L, FRICTION, ROLLING, WORK>(step, &mut lanes, &mut out);
-        let contacts: Vec<(Approach, [f64; 2], [f64; 2])> = (0..BATCH).map(|k| pair_approach(&before, k)).collect();
+        let inertia = &step.params.rolling.inertia;
+        let contacts: Vec<(Approach, [f64; 2], [f64; 2])> =
+            (0..BATCH).map(|k| pair_approach(&before, k, inertia)).collect();
         let approaches: Vec<Approach> = contacts.iter().map(|c| c.0).collect();
         widths_agree::<L, FRICTION, ROLLING, WORK>(step, &approaches);
         let mut work = [[0.0; 8]; 3];
@@ -124,7 +134,12 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, co
             if ROLLING {
                 expected[2] += r.rolling_torque;
                 expected[3] -= r.rolling_torque;
-                work[2][k % 8] += r.rolling_power;
+                work[2][k % 8] += r.rolling_work;
+                assert_eq!(
+                    lanes.roll[k].to_bits(),
+                    r.rolling_spring.to_bits(),
+                    "rolling spring of lane {k}"
+                );
             }
             let got = [out.fx[k], out.fy[k], out.torque_i[k], out.torque_j[k]];
             assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "pair lane {k}");
@@ -174,11 +189,13 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
             radius,
         };
         let old = rng.range(-0.02, 0.02);
+        let old_roll = rng.range(-1.0, 1.0);
         let (mut spring, mut sum, mut totals) = (old, (0.0, 0.0, 0.0), ContactTotals::default());
+        let mut roll = old_roll;
         wall_force::<L, FRICTION, ROLLING, WORK>(
             step,
             (&wall, &disc),
-            &mut spring,
+            (&mut spring, &mut roll),
             (&mut sum.0, &mut sum.1, &mut sum.2),
             &mut totals,
         );
@@ -187,6 +204,20 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
             assert_eq!(sum, (0.0, 0.0, 0.0), "open wall contact {k}");
             if FRICTION {
                 assert_eq!(spring, 0.0);
+            }
+            if ROLLING {
+                // Forgotten: with EPSD, ½·k_r·θ_r² given back to the
+                // rolling term (the other models hold no rolling spring).
+                assert_eq!(roll, 0.0);
+                let stiffness = step.params.rolling.stiffness * radius * radius;
+                let forgotten = 0.0 + 0.5 * stiffness * old_roll * old_roll;
+                let epsd = step.params.rolling.model == RollingModel::Epsd;
+                let expected = if WORK && epsd { forgotten } else { 0.0 };
+                assert_eq!(
+                    totals.work.rolling.to_bits(),
+                    expected.to_bits(),
+                    "open wall contact {k}"
+                );
             }
             continue;
         }
@@ -199,6 +230,8 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
             spring: old,
             rolling_rate: disc.omega,
             rolling_radius: radius,
+            rolling_inertia: wall_rolling_inertia(radius, &step.params.rolling.inertia),
+            rolling_spring: old_roll,
         });
         let mut expected = [
             0.0 + (r.normal * n[0] - r.tangential * n[1]),
@@ -211,6 +244,9 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
         let got = [sum.0, sum.1, sum.2];
         assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "wall contact {k}");
         assert_eq!(spring.to_bits(), r.spring.to_bits(), "wall spring {k}");
+        if ROLLING {
+            assert_eq!(roll.to_bits(), r.rolling_spring.to_bits(), "wall rolling spring {k}");
+        }
         if WORK {
             let damping = 0.0 + r.damping_power * step.dt;
             let friction = 0.0 + step.friction_energy(r.friction_work);
@@ -225,7 +261,7 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
                 "wall friction work {k}"
             );
             if ROLLING {
-                let rolling = 0.0 + r.rolling_power * step.dt;
+                let rolling = 0.0 + r.rolling_work;
                 assert_eq!(
                     totals.work.rolling.to_bits(),
                     rolling.to_bits(),
@@ -253,6 +289,27 @@ fn every_mode<L: ElasticLaw>(step: &ContactStep<L>, seed: u64) {
     walls_agree::<L, false, true, false>(step, seed);
 }
 
+/// The share of touching lanes whose EPSD rolling spring ended at its cap
+/// (|M_r| = μ_r·R_r·|F_n|), so that both branches are exercised.
+fn capped_share<L: ElasticLaw>(step: &ContactStep<L>, seed: u64) -> f64 {
+    let mut rng = Rng::new(seed);
+    let (mut capped, mut touching) = (0, 0);
+    for _ in 0..8 {
+        let lanes = random_lanes(&mut rng);
+        for k in 0..BATCH {
+            let (a, _, _) = pair_approach(&lanes, k, &step.params.rolling.inertia);
+            if !a.touching {
+                continue;
+            }
+            let r = step.resolve::<true, true, false>(a);
+            let cap = step.params.rolling.friction * a.rolling_radius * r.normal.abs();
+            touching += 1;
+            capped += usize::from((r.rolling_torque.abs() - cap).abs() <= 1e-12 * cap);
+        }
+    }
+    capped as f64 / touching as f64
+}
+
 fn params() -> ContactParams {
     ContactParams {
         normal_damping: 0.5,
@@ -272,13 +329,25 @@ fn pair_wall_and_lane_widths_give_the_same_bits_for_every_law() {
     let mut clamped = params();
     clamped.clamp_attractive = true;
     every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, clamped, dt), 4);
-    let mut rolling = params();
-    rolling.rolling = RollingParams {
-        model: RollingModel::Constant,
-        friction: 0.1,
-    };
-    every_mode(&ContactStep::new(Wca::new(1.0, 0.1), rolling, dt), 6);
-    every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, rolling, dt), 7);
+    for (model, seed) in [(RollingModel::Constant, 6), (RollingModel::Epsd, 8)] {
+        let mut rolling = params();
+        rolling.rolling = RollingParams {
+            model,
+            friction: 0.1,
+            stiffness: rolling::default_stiffness(5715.0, 0.1),
+            damping: rolling::DEFAULT_DAMPING_RATIO,
+            inertia: DiscInertia::new(MassShape::Sphere, 8.0),
+        };
+        every_mode(&ContactStep::new(Wca::new(1.0, 0.1), rolling, dt), seed);
+        every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, rolling, dt), seed + 1);
+        let capped = capped_share(&ContactStep::new(Linear { stiffness: 5715.0 }, rolling, dt), seed);
+        if model == RollingModel::Epsd {
+            assert!(
+                capped > 0.05 && capped < 0.95,
+                "{capped} of the EPSD springs at their cap"
+            );
+        }
+    }
     every_mode(
         &ContactStep::new(Linear { stiffness: 5715.0 }, params(), Springs::Hold),
         5,

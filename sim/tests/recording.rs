@@ -150,6 +150,84 @@ fn rolling_torques_are_recorded_with_the_contacts() {
     std::fs::remove_dir_all(plain.parent().unwrap()).ok();
 }
 
+/// With EPSD rolling resistance the contacts carry their rolling springs
+/// too, read back exactly with the rest of the frame; each recorded torque
+/// is the spring–dashpot −k_r·θ_r − C_r·ω_r (k_r = 2.25·κ_n·μ_r²·R_r², C_r =
+/// 0.3·2·sqrt(I_r·k_r)) or, beyond it, the cap μ_r·R_r·|F_n|, to 1e-12 of
+/// the cap; and the collapse continued from the recorded preparation
+/// (`--from`) equals the one-go run frame by frame: the checkpoint holds
+/// the rolling springs.
+#[test]
+fn epsd_rolling_springs_are_recorded_and_restart_exactly() {
+    let rolling = ["contact.rolling.model=\"epsd\"", "contact.rolling.friction=0.1"];
+    let settings = [&[LINEAR][..], &rolling[..]].concat();
+    let one_go = recorded_frames_equal_the_engine_state("epsd", &settings);
+    let rec = Recording::open(&one_go).unwrap();
+    let k = rec.frames() - 1;
+    let f = rec.frame(k, true).unwrap();
+    let (c, w) = (f.contacts.unwrap(), f.wall_contacts.unwrap());
+    assert!(c.len() > 20 && c.rolling_spring.len() == c.len() && w.rolling_spring.len() == w.len());
+    let r = &rec.statics.radius;
+    let spin = |i: u32| f.grain_angular_velocity[rec.statics.grain[i as usize] as usize];
+    // J + m·r² of a disc of sphere mass, ρ = 8 (the scene's default).
+    let about_rim = |r: f64| 1.4 * 4.0 / 3.0 * std::f64::consts::PI * 8.0 * r.powi(5);
+    let kappa = 36.0 * 2f64.powf(2.0 / 3.0) * 1.0 / (0.1 * 0.1);
+    let expected = |theta: f64, rate: f64, radius: f64, inertia: f64, normal: f64| {
+        let k = 2.25 * kappa * 0.01 * radius * radius;
+        let trial = -k * theta - 0.3 * 2.0 * (inertia * k).sqrt() * rate;
+        let cap = 0.1 * radius * normal.abs();
+        (
+            if trial.abs() > cap { cap * trial.signum() } else { trial },
+            cap,
+            trial.abs() > cap,
+        )
+    };
+    let (mut held, mut capped) = (0, 0);
+    for (n, p) in c.pair.iter().enumerate() {
+        let (ri, rj) = (r[p[0] as usize], r[p[1] as usize]);
+        let (a, b) = (about_rim(ri), about_rim(rj));
+        let rate = spin(p[0]) - spin(p[1]);
+        let (torque, cap, at_cap) = expected(
+            c.rolling_spring[n],
+            rate,
+            ri * rj / (ri + rj),
+            a * b / (a + b),
+            c.normal_force[n],
+        );
+        assert!((c.rolling_torque[n] - torque).abs() <= 1e-12 * cap, "pair {n}");
+        (held, capped) = (held + usize::from(!at_cap), capped + usize::from(at_cap));
+    }
+    for (n, &d) in w.disc.iter().enumerate() {
+        let radius = r[d as usize];
+        let (torque, cap, _) = expected(
+            w.rolling_spring[n],
+            spin(d),
+            radius,
+            about_rim(radius),
+            w.normal_force[n],
+        );
+        assert!((w.rolling_torque[n] - torque).abs() <= 1e-12 * cap, "wall contact {n}");
+    }
+    eprintln!("last frame: {held} pair springs below the cap, {capped} at it");
+    assert!(held > 10, "most springs of a deposit hold");
+    let dir = one_go.parent().unwrap();
+    let restarted = dir.join("restarted.h5");
+    let mut cmd = sim(&scene_file(dir), &restarted, &settings);
+    cmd.arg("--from").arg(&one_go);
+    run_ok(cmd);
+    let b = Recording::open(&restarted).unwrap();
+    let collapse: Vec<usize> = (0..rec.frames()).filter(|&k| rec.phases[k] == 1).collect();
+    assert_eq!(b.frames(), collapse.len());
+    for (kb, &ka) in collapse.iter().enumerate() {
+        assert_eq!(
+            b.frame(kb, true).unwrap(),
+            rec.frame(ka, true).unwrap(),
+            "collapse frame {kb}"
+        );
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
 /// Records the scene with `settings`, checks that every frame read back is
 /// the engine's state at that step, and returns the file (left in place).
 fn recorded_frames_equal_the_engine_state(name: &str, settings: &[&str]) -> PathBuf {

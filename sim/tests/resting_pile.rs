@@ -62,13 +62,15 @@ impl Observer for Drift {
     }
 }
 
-#[test]
-fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
-    let overrides = [
+/// What [`Drift`] saw of the 120-disc pile with `extra` settings, and the
+/// pile's grain count, d̄ and energy unit M̄·g·d̄.
+fn held_pile(extra: &[&str]) -> (Drift, f64, f64, f64) {
+    let mut overrides = vec![
         format!("preparation.duration={}", SETTLED + HELD),
         format!("preparation.max_time={}", SETTLED + HELD + 1.0),
         "collapse.duration=1e-9".to_string(),
     ];
+    overrides.extend(extra.iter().map(|s| s.to_string()));
     let scene = Scene::parse(
         "seed = 3\n[column]\ngrains = 120\nhalf_width = 4.0\n",
         "resting pile",
@@ -93,6 +95,12 @@ fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
         d.dissipated_before
     );
     assert!(d.steps > 90_000, "{} steps held", d.steps);
+    (d, n, d_mean, energy_unit)
+}
+
+#[test]
+fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
+    let (d, n, d_mean, energy_unit) = held_pile(&[]);
     let test = "a_resting_pile_between_its_walls_neither_creeps_nor_drifts";
     measured(test, "creep over 10^5 steps (of d̄)", d.creep / d_mean, 1e-8);
     measured(
@@ -113,6 +121,36 @@ fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
         d.kinetic_end / n / energy_unit
     );
     // No energy appears or vanishes while nothing moves (seen: 9e-15 of it).
+    assert!(
+        d.budget_change < 1e-12 * d.dissipated_before,
+        "budget change {:.3e} against {:.3e} dissipated before",
+        d.budget_change,
+        d.dissipated_before
+    );
+}
+
+/// The same pile with EPSD rolling resistance (μ_r = 0.1): its rolling
+/// springs hold it as the tangential ones do; the budget, with ½·k_r·θ_r²
+/// in the elastic energy and the rolling term dissipated, keeps to 1e-12
+/// of the energy dissipated before over 10^5 steps (seen: 6.9e-15; the
+/// issue asked for 1e-10).
+#[test]
+fn a_resting_pile_with_rolling_resistance_neither_creeps_nor_drifts() {
+    let (d, n, d_mean, energy_unit) = held_pile(&["contact.rolling.model=\"epsd\"", "contact.rolling.friction=0.1"]);
+    let test = "a_resting_pile_with_rolling_resistance_neither_creeps_nor_drifts";
+    measured(test, "creep over 10^5 steps (of d̄)", d.creep / d_mean, 1e-8);
+    measured(
+        test,
+        "budget change (of the energy dissipated before)",
+        d.budget_change / d.dissipated_before,
+        1e-12,
+    );
+    assert!(d.creep < 1e-8 * d_mean, "creep {:.3e} d̄", d.creep / d_mean);
+    assert!(
+        d.kinetic_end < 1e-16 * n * energy_unit,
+        "kinetic energy {:.3e} M̄gd̄ per grain",
+        d.kinetic_end / n / energy_unit
+    );
     assert!(
         d.budget_change < 1e-12 * d.dissipated_before,
         "budget change {:.3e} against {:.3e} dissipated before",

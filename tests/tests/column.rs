@@ -175,41 +175,52 @@ fn the_skin_changes_speed_not_results() {
     );
 }
 
-/// Rolling resistance on (the constant torque): discs over five blocks and
+/// Rolling resistance on: discs over five blocks and
 /// a rod column give the one-thread result on two and three threads, and
-/// the resistance changes the deposit (it is applied, to rods too).
+/// the resistance changes the deposit (it is applied, to rods too), for
+/// the constant torque and for EPSD.
 #[test]
 fn rolling_resistance_keeps_results_across_thread_counts_for_discs_and_rods() {
-    let rolling = ["contact.rolling.model=\"constant\"", "contact.rolling.friction=0.2"];
-    let discs = |threads: usize| {
-        let text = five_blocks(threads).to_toml();
-        let overrides: Vec<String> = rolling.iter().map(|s| s.to_string()).collect();
-        Scene::parse(&text, "rolling", &overrides).unwrap()
-    };
-    let rods = |threads: usize, on: bool| {
-        let mut o = vec![
-            "column.grains=150".to_string(),
-            "column.discs_per_grain=3".to_string(),
-            "column.half_width=6.0".to_string(),
-            "preparation.duration=2.0".to_string(),
-            "collapse.duration=3.0".to_string(),
-            format!("run.threads={threads}"),
+    for model in ["constant", "epsd"] {
+        let rolling = [
+            format!("contact.rolling.model=\"{model}\""),
+            "contact.rolling.friction=0.2".to_string(),
         ];
-        if on {
-            o.extend(rolling.iter().map(|s| s.to_string()));
+        let discs = |threads: usize| {
+            let text = five_blocks(threads).to_toml();
+            Scene::parse(&text, "rolling", &rolling).unwrap()
+        };
+        let rods = |threads: usize, on: bool| {
+            let mut o = vec![
+                "column.grains=150".to_string(),
+                "column.discs_per_grain=3".to_string(),
+                "column.half_width=6.0".to_string(),
+                "preparation.duration=2.0".to_string(),
+                "collapse.duration=3.0".to_string(),
+                format!("run.threads={threads}"),
+            ];
+            if on {
+                o.extend(rolling.iter().cloned());
+            }
+            small(&o.iter().map(String::as_str).collect::<Vec<_>>())
+        };
+        let (_, xa) = run_in_pool(discs(1), 1);
+        let (_, ra) = run_in_pool(rods(1, true), 1);
+        for threads in [2, 3] {
+            let (_, xb) = run_in_pool(discs(threads), threads);
+            assert_eq!(
+                xa, xb,
+                "discs with {model} rolling resistance: one thread and {threads} differ"
+            );
+            let (_, rb) = run_in_pool(rods(threads, true), threads);
+            assert_eq!(
+                ra, rb,
+                "rods with {model} rolling resistance: one thread and {threads} differ"
+            );
         }
-        small(&o.iter().map(String::as_str).collect::<Vec<_>>())
-    };
-    let (_, xa) = run_in_pool(discs(1), 1);
-    let (_, ra) = run_in_pool(rods(1, true), 1);
-    for threads in [2, 3] {
-        let (_, xb) = run_in_pool(discs(threads), threads);
-        assert_eq!(xa, xb, "discs with rolling resistance: one thread and {threads} differ");
-        let (_, rb) = run_in_pool(rods(threads, true), threads);
-        assert_eq!(ra, rb, "rods with rolling resistance: one thread and {threads} differ");
+        let (_, x_off) = run_in_pool(five_blocks(1), 1);
+        let (_, r_off) = run_in_pool(rods(1, false), 1);
+        assert_ne!(xa, x_off, "{model} rolling resistance changed nothing for discs");
+        assert_ne!(ra, r_off, "{model} rolling resistance changed nothing for rods");
     }
-    let (_, x_off) = run_in_pool(five_blocks(1), 1);
-    let (_, r_off) = run_in_pool(rods(1, false), 1);
-    assert_ne!(xa, x_off, "rolling resistance changed nothing for discs");
-    assert_ne!(ra, r_off, "rolling resistance changed nothing for rods");
 }

@@ -71,6 +71,7 @@ pub fn frame(st: &StaticData, k: usize, contacts: bool) -> Frame {
             tangential_spring: v(nc, 4.0),
             sliding: (0..nc).map(|i| (i % 2) as u8).collect(),
             rolling_torque: Vec::new(),
+            rolling_spring: Vec::new(),
         }),
         wall_contacts: contacts.then(|| WallContacts {
             disc: vec![0, 1],
@@ -81,6 +82,7 @@ pub fn frame(st: &StaticData, k: usize, contacts: bool) -> Frame {
             tangential_spring: vec![1e-4, -1e-4],
             sliding: vec![0, 1],
             rolling_torque: Vec::new(),
+            rolling_spring: Vec::new(),
         }),
     }
 }

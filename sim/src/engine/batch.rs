@@ -11,6 +11,7 @@
 //! targets (`target-cpu`).
 
 use crate::model::contact::law::ElasticLaw;
+use crate::model::contact::rolling::{rolling_inertia, rolling_radius};
 use crate::model::contact::{Approach, ContactStep, Dissipation};
 
 /// The state of one disc as the pair loop reads it, packed so that a
@@ -67,6 +68,8 @@ pub struct Lanes {
     pub wj: [f64; BATCH],
     /// Tangential spring ξ before the step; after [`compute`], the new one.
     pub xi: [f64; BATCH],
+    /// With ROLLING: the rolling spring θ_r, as `xi`.
+    pub roll: [f64; BATCH],
 }
 
 /// What [`compute`] gives per lane: the force on i (−force on j), the
@@ -84,7 +87,7 @@ pub struct LaneForces {
     /// without its factor dt, the friction work without its factor ½κ_t.
     pub damping_lane: [f64; BATCH],
     pub friction_lane: [f64; BATCH],
-    /// With ROLLING and WORK: the rolling torque's power, without its factor dt.
+    /// With ROLLING and WORK: the rolling torque's work over the step.
     pub rolling_lane: [f64; BATCH],
     /// Lane l holds the work of lanes l, l + 8, l + 16, … of every batch
     /// so far: eight sums, one vector register's worth.
@@ -109,6 +112,7 @@ impl Default for Lanes {
             wi: [0.0; BATCH],
             wj: [0.0; BATCH],
             xi: [0.0; BATCH],
+            roll: [0.0; BATCH],
         }
     }
 }
@@ -150,13 +154,23 @@ impl std::fmt::Debug for BatchScratch {
 }
 
 impl Lanes {
-    /// Fills lanes 0..pairs.len() from the disc states; the other lanes
-    /// are reset to a pair of resting discs of zero radius that do not touch.
+    /// Fills lanes 0..pairs.len() from the disc states and springs (the
+    /// rolling springs `roll` with ROLLING; otherwise they are not read);
+    /// the other lanes are reset to a pair of resting discs of zero radius
+    /// that do not touch.
     #[inline(always)]
-    pub fn gather(&mut self, state: &[DiscState], pairs: &[[u32; 2]], xi: &[f64]) {
+    pub fn gather<const ROLLING: bool>(
+        &mut self,
+        state: &[DiscState],
+        pairs: &[[u32; 2]],
+        (xi, roll): (&[f64], &[f64]),
+    ) {
         let len = pairs.len();
         debug_assert!(len <= BATCH && xi.len() == len);
         copy_lanes(&mut self.xi[..len], xi);
+        if ROLLING {
+            copy_lanes(&mut self.roll[..len], roll);
+        }
         #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
         let start = {
             let whole = len - len % 8;
@@ -192,6 +206,9 @@ impl Lanes {
             self.wi[k] = 0.0;
             self.wj[k] = 0.0;
             self.xi[k] = 0.0;
+            if ROLLING {
+                self.roll[k] = 0.0;
+            }
         }
     }
 
@@ -274,8 +291,9 @@ impl Lanes {
 /// ([`ContactStep::resolve`]): n = (x_i − x_j)/|·|,
 /// δ = r_i + r_j − |x_i − x_j|, the contact point at a_i = r_i − δ/2 from
 /// i's centre, δ̇ = −(v_i − v_j)·n and v_t = (v_i − v_j)·t − (a_i·ω_i + a_j·ω_j);
-/// with ROLLING, ω_r = ω_i − ω_j and R_r = r_i·r_j/(r_i + r_j), the rolling
-/// torque M_r added to i's torque and taken from j's.
+/// with ROLLING, ω_r = ω_i − ω_j, R_r = r_i·r_j/(r_i + r_j) and the rolling
+/// inertia I_r of the two discs, the rolling torque M_r added to i's torque
+/// and taken from j's, the new rolling spring in the lane.
 /// Lanes that do not touch get zero force and a forgotten spring (with
 /// WORK, its energy in `friction_work`). The work is added to `out`'s
 /// [`WORK_LANES`] sums, not stored; the damping work without its factor dt
@@ -310,7 +328,9 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
             tangential_velocity: dvy * nx - dvx * ny - (ai * lanes.wi[k] + aj * lanes.wj[k]),
             spring: lanes.xi[k],
             rolling_rate: lanes.wi[k] - lanes.wj[k],
-            rolling_radius: ri * rj / (ri + rj),
+            rolling_radius: rolling_radius(ri, rj),
+            rolling_inertia: rolling_inertia(ri, rj, &step.params.rolling.inertia),
+            rolling_spring: lanes.roll[k],
         });
         if FRICTION {
             lanes.xi[k] = r.spring;
@@ -328,8 +348,9 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
         if ROLLING {
             out.torque_i[k] += r.rolling_torque;
             out.torque_j[k] -= r.rolling_torque;
+            lanes.roll[k] = r.rolling_spring;
             if WORK {
-                out.rolling_lane[k] = r.rolling_power;
+                out.rolling_lane[k] = r.rolling_work;
             }
         }
     }
@@ -359,8 +380,18 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
     }
 }
 
-/// Computes pairs `pairs` (springs `xi` before the step, the new ones into
-/// `xi_next`) batch by batch and hands each batch's forces to
+/// The pairs of a pass with their springs before the step and the buffers
+/// the new ones go to, one of each per pair; the rolling springs only with
+/// ROLLING (otherwise neither read nor written, and may be empty).
+pub struct PairSprings<'a> {
+    pub pairs: &'a [[u32; 2]],
+    pub xi: &'a [f64],
+    pub xi_next: &'a mut [f64],
+    pub roll: &'a [f64],
+    pub roll_next: &'a mut [f64],
+}
+
+/// Computes the pairs of `springs` batch by batch and hands each batch's forces to
 /// `each(pairs of the batch, forces)`;
 /// returns the checks and dissipation. The dissipation is summed lane by
 /// lane over the batches (independent sums the vector unit adds at once),
@@ -370,7 +401,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
 pub fn for_each_batch<L, const FRICTION: bool, const ROLLING: bool, const WORK: bool, F>(
     step: &ContactStep<L>,
     state: &[DiscState],
-    (pairs, xi, xi_next): (&[[u32; 2]], &[f64], &mut [f64]),
+    springs: PairSprings,
     scratch: &mut BatchScratch,
     mut each: F,
 ) -> ContactTotals
@@ -385,13 +416,28 @@ where
         forces.rolling_work = [0.0; WORK_LANES];
     }
     let mut exceeded = [false; BATCH];
+    let PairSprings {
+        pairs,
+        xi,
+        xi_next,
+        roll,
+        roll_next,
+    } = springs;
     assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
-    for ((p, x), next) in pairs.chunks(BATCH).zip(xi.chunks(BATCH)).zip(xi_next.chunks_mut(BATCH)) {
-        lanes.gather(state, p, x);
+    if ROLLING {
+        assert!(roll.len() == pairs.len() && roll_next.len() == pairs.len());
+    }
+    for (b, p) in pairs.chunks(BATCH).enumerate() {
+        let batch = b * BATCH..b * BATCH + p.len();
+        let rolls = if ROLLING { &roll[batch.clone()] } else { &[][..] };
+        lanes.gather::<ROLLING>(state, p, (&xi[batch.clone()], rolls));
         compute_fastest::<L, FRICTION, ROLLING, WORK>(step, lanes, forces);
         each(p, forces);
         if FRICTION {
-            copy_lanes(next, &lanes.xi[..next.len()]);
+            copy_lanes(&mut xi_next[batch.clone()], &lanes.xi[..p.len()]);
+        }
+        if ROLLING {
+            copy_lanes(&mut roll_next[batch], &lanes.roll[..p.len()]);
         }
         // Padding lanes (beyond p.len()) touch nothing: no check, no work.
         for (e, &f) in exceeded.iter_mut().zip(&forces.exceeded) {
@@ -413,7 +459,6 @@ where
             for r in &forces.rolling_work {
                 totals.work.rolling += r;
             }
-            totals.work.rolling *= step.dt;
         }
     }
     totals
@@ -485,7 +530,7 @@ mod tests {
     use crate::model::rng::Rng;
 
     /// [`Lanes::gather`] (groups of eight with AVX-512, the plain loop for
-    /// the rest) puts each pair's differences, radii, spins and spring in its
+    /// the rest) puts each pair's differences, radii, spins and springs in its
     /// lane and the no-contact pair in the lanes after, for batches of every
     /// length. Fails when a transposed row or field is misplaced.
     #[test]
@@ -507,9 +552,11 @@ mod tests {
                 .map(|_| [(rng.uniform() * 25.0) as u32, 25 + (rng.uniform() * 25.0) as u32])
                 .collect();
             let xi: Vec<f64> = (0..len).map(|_| rng.range(-0.1, 0.1)).collect();
+            let roll: Vec<f64> = (0..len).map(|_| rng.range(-0.1, 0.1)).collect();
             // Whatever the last batch left is overwritten.
             lanes.dvx = [f64::NAN; BATCH];
-            lanes.gather(&state, &pairs, &xi);
+            lanes.roll = [f64::NAN; BATCH];
+            lanes.gather::<true>(&state, &pairs, (&xi, &roll));
             for (k, p) in pairs.iter().enumerate() {
                 let (a, b) = (&state[p[0] as usize], &state[p[1] as usize]);
                 let expected = [
@@ -522,6 +569,7 @@ mod tests {
                     a.omega,
                     b.omega,
                     xi[k],
+                    roll[k],
                 ];
                 let got = [
                     lanes.dx[k],
@@ -533,12 +581,20 @@ mod tests {
                     lanes.wi[k],
                     lanes.wj[k],
                     lanes.xi[k],
+                    lanes.roll[k],
                 ];
                 assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "lane {k} of {len}");
             }
             for k in len..BATCH {
-                let got = [lanes.dx[k], lanes.dy[k], lanes.ri[k], lanes.rj[k], lanes.xi[k]];
-                assert_eq!(got, [1.0, 0.0, 0.0, 0.0, 0.0], "padding lane {k} of {len}");
+                let got = [
+                    lanes.dx[k],
+                    lanes.dy[k],
+                    lanes.ri[k],
+                    lanes.rj[k],
+                    lanes.xi[k],
+                    lanes.roll[k],
+                ];
+                assert_eq!(got, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0], "padding lane {k} of {len}");
             }
         }
     }

@@ -5,10 +5,11 @@
 //! MODEL.md §3: n = (x_k − x_l)/|x_k − x_l| from l to k, t = n rotated +90°,
 //! contact point at distance a_k = r_k − δ/2 from k's centre.
 
-use crate::engine::batch::{BatchScratch, for_each_batch};
+use crate::engine::batch::{BatchScratch, PairSprings, for_each_batch};
 pub use crate::engine::batch::{ContactTotals, DiscState};
 use crate::engine::neighbour::NeighbourList;
 use crate::model::contact::law::ElasticLaw;
+use crate::model::contact::rolling::wall_rolling_inertia;
 use crate::model::contact::{Approach, ContactStep, tangential};
 use crate::model::walls::{MAX_WALLS, Wall};
 
@@ -39,8 +40,8 @@ impl PendingSum {
 
 /// The pair pass of one block of discs (see [`crate::engine::neighbour::DISCS_PER_BLOCK`])
 /// within a thread's share of the discs: `pairs` are the block's pairs (first
-/// disc in the block) with their springs `xi`, the new springs going to
-/// `xi_next`; `pending` holds the sums of discs `base..share_end`, from the
+/// disc in the block) with their springs, the new springs going to the
+/// second buffers ([`PairSprings`]); `pending` holds the sums of discs `base..share_end`, from the
 /// block's first disc to the end of the share. Each pair's force is added to
 /// both its discs' sums in list order, except the second disc's share when
 /// that disc is in a later share: its own thread computes the pair again
@@ -50,7 +51,7 @@ impl PendingSum {
 pub fn block_pass<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     state: &[DiscState],
-    pairs: (&[[u32; 2]], &[f64], &mut [f64]),
+    pairs: PairSprings,
     (base, pending): (usize, &mut [PendingSum]),
     scratch: &mut BatchScratch,
 ) -> ContactTotals {
@@ -178,6 +179,8 @@ pub struct ForceScratch {
     pairs: Vec<[u32; 2]>,
     xi: Vec<f64>,
     xi_next: Vec<f64>,
+    roll: Vec<f64>,
+    roll_next: Vec<f64>,
 }
 
 impl ForceScratch {
@@ -188,7 +191,7 @@ impl ForceScratch {
         self.found_for = None;
         self.pairs.clear();
         self.pairs.reserve(pairs);
-        for v in [&mut self.xi, &mut self.xi_next] {
+        for v in [&mut self.xi, &mut self.xi_next, &mut self.roll, &mut self.roll_next] {
             v.clear();
             v.reserve(pairs);
         }
@@ -217,6 +220,8 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool>(
         pairs,
         xi,
         xi_next,
+        roll,
+        roll_next,
     } = scratch;
     // Which pairs reach in: a scan of the cross lists of every disc of the
     // share, once per list build and share (they change only then).
@@ -234,15 +239,28 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool>(
     }
     pairs.clear();
     xi.clear();
+    roll.clear();
     for &p in found.iter() {
         pairs.push(list.pairs[p as usize]);
         xi.push(list.xi[p as usize]);
+        if ROLLING {
+            roll.push(list.roll[p as usize]);
+        }
     }
     xi_next.clear();
     xi_next.resize(xi.len(), 0.0);
+    roll_next.clear();
+    roll_next.resize(roll.len(), 0.0);
     let base = share.start;
+    let springs = PairSprings {
+        pairs,
+        xi,
+        xi_next,
+        roll,
+        roll_next,
+    };
     // Without WORK: the thread owning the first disc counts these pairs' work.
-    for_each_batch::<L, FRICTION, ROLLING, false, _>(step, state, (pairs, xi, xi_next), batch, |p, forces| {
+    for_each_batch::<L, FRICTION, ROLLING, false, _>(step, state, springs, batch, |p, forces| {
         for (k, pair) in p.iter().enumerate() {
             let q = &mut pending[pair[1] as usize - base];
             q.fx -= forces.fx[k];
@@ -288,14 +306,15 @@ pub fn near_walls_of<'a>(near: &'a [NearWall], discs: &std::ops::Range<usize>) -
 }
 
 /// Adds the force of wall `w` (if active) on one disc to (sx, sy, st),
-/// updating the disc's spring against it: n is the wall's normal, δ the
-/// disc's overlap with it, the contact point at a = r − δ/2 from the
-/// centre, δ̇ = −v·n and v_t = v·t − a·ω; with ROLLING, ω_r = ω and R_r = r.
+/// updating the disc's springs (ξ, θ_r) against it: n is the wall's normal,
+/// δ the disc's overlap with it, the contact point at a = r − δ/2 from the
+/// centre, δ̇ = −v·n and v_t = v·t − a·ω; with ROLLING, ω_r = ω, R_r = r and
+/// I_r = J + m·r².
 #[inline(always)]
 pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     (w, state): (&Wall, &DiscState),
-    spring: &mut f64,
+    (spring, roll): (&mut f64, &mut f64),
     sum: (&mut f64, &mut f64, &mut f64),
     totals: &mut ContactTotals,
 ) {
@@ -319,6 +338,19 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, cons
             }
             *spring = 0.0;
         }
+        if ROLLING && *roll != 0.0 {
+            // The opening contact's rolling spring, forgotten as the pairs' are.
+            let f = step.resolve::<false, true, WORK>(Approach {
+                rolling_radius: r,
+                rolling_inertia: wall_rolling_inertia(r, &step.params.rolling.inertia),
+                rolling_spring: *roll,
+                ..Approach::default()
+            });
+            if WORK {
+                totals.work.rolling += f.rolling_work;
+            }
+            *roll = f.rolling_spring;
+        }
         return;
     }
     totals.exceeded |= overlap >= step.law.overlap_limit(r, r);
@@ -332,15 +364,20 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, cons
         spring: *spring,
         rolling_rate: omega,
         rolling_radius: r,
+        rolling_inertia: wall_rolling_inertia(r, &step.params.rolling.inertia),
+        rolling_spring: *roll,
     });
     if WORK {
         totals.work.normal_damping += f.damping_power * step.dt;
         totals.work.friction += step.friction_energy(f.friction_work);
         if ROLLING {
-            totals.work.rolling += f.rolling_power * step.dt;
+            totals.work.rolling += f.rolling_work;
         }
     }
     *spring = f.spring;
+    if ROLLING {
+        *roll = f.rolling_spring;
+    }
     *sum.0 += f.normal * nx - f.tangential * ny;
     *sum.1 += f.normal * ny + f.tangential * nx;
     *sum.2 += -a * f.tangential;
@@ -358,7 +395,7 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, con
     step: &ContactStep<L>,
     (walls, near, state): (&[Wall], &[NearWall], &[DiscState]),
     (discs, pending): (std::ops::Range<usize>, &mut [PendingSum]),
-    wall_xi: &mut [[f64; MAX_WALLS]],
+    (wall_xi, wall_roll): (&mut [[f64; MAX_WALLS]], &mut [[f64; MAX_WALLS]]),
     (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
 ) -> ContactTotals {
     let base = discs.start;
@@ -372,7 +409,8 @@ pub fn disc_forces<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, con
         let (d, k) = (e.disc as usize, e.disc as usize - base);
         let w = e.wall as usize;
         let sum = (&mut fx[k], &mut fy[k], &mut tq[k]);
-        wall_force::<L, FRICTION, ROLLING, WORK>(step, (&walls[w], &state[d]), &mut wall_xi[k][w], sum, &mut totals);
+        let springs = (&mut wall_xi[k][w], &mut wall_roll[k][w]);
+        wall_force::<L, FRICTION, ROLLING, WORK>(step, (&walls[w], &state[d]), springs, sum, &mut totals);
     }
     totals
 }

@@ -7,6 +7,7 @@ use schemas::{Contacts, Frame, Observables, WallContacts};
 use crate::engine::numbering::{by_id, interleaved_by_id, invert};
 use crate::engine::world::{DissipatedEnergy, World};
 use crate::model::contact::law::Law;
+use crate::model::contact::rolling::{RollingModel, rolling_inertia, rolling_radius, wall_rolling_inertia};
 use crate::model::contact::{Approach, ContactParams, ContactStep, Springs};
 use crate::model::walls::{MAX_WALLS, Wall};
 
@@ -47,15 +48,25 @@ impl ContactModel {
     }
 }
 
-/// One contact resolved at the current state without advancing its spring:
-/// (F_n, F_t, sliding, M_r); `rolling` is its (ω_r, R_r), the rolling torque
-/// zero without rolling resistance.
+/// The rolling motion and history of one contact, for [`evaluate`].
+#[derive(Clone, Copy)]
+struct Rolling {
+    /// ω_r (rad/time), R_r (length), I_r (mass·length²), θ_r (rad).
+    rate: f64,
+    radius: f64,
+    inertia: f64,
+    spring: f64,
+}
+
+/// One contact resolved at the current state without advancing its springs:
+/// (F_n, F_t, sliding, M_r), the rolling torque zero without rolling
+/// resistance.
 fn evaluate(
     (law, contact): (&Law, &ContactParams),
     overlap: f64,
     approach_rate: f64,
     spring: f64,
-    (rolling_rate, rolling_radius): (f64, f64),
+    rolling: Rolling,
 ) -> (f64, f64, u8, f64) {
     let a = Approach {
         touching: true,
@@ -63,8 +74,10 @@ fn evaluate(
         approach_rate,
         tangential_velocity: 0.0,
         spring,
-        rolling_rate,
-        rolling_radius,
+        rolling_rate: rolling.rate,
+        rolling_radius: rolling.radius,
+        rolling_inertia: rolling.inertia,
+        rolling_spring: rolling.spring,
     };
     let step = ContactStep::new(*law, *contact, Springs::Hold);
     let f = if contact.rolling.on() {
@@ -85,8 +98,11 @@ fn evaluate(
 pub struct ContactInputs {
     pairs: Vec<[u32; 2]>,
     springs: Vec<f64>,
+    /// θ_r of each pair, with rolling resistance (else empty).
+    rolls: Vec<f64>,
     walls: Vec<Wall>,
     wall_springs: Vec<[f64; MAX_WALLS]>,
+    wall_rolls: Vec<[f64; MAX_WALLS]>,
 }
 
 /// The borrowed form of [`ContactInputs`]: a world's own, or a copy's.
@@ -94,22 +110,26 @@ pub struct ContactInputs {
 struct ContactSources<'a> {
     pairs: &'a [[u32; 2]],
     springs: &'a [f64],
+    rolls: &'a [f64],
     walls: &'a [Wall],
     wall_springs: &'a [[f64; MAX_WALLS]],
+    wall_rolls: &'a [[f64; MAX_WALLS]],
 }
 
 impl ContactInputs {
     /// Bytes held (for sizing the recorder's queue).
     pub fn bytes(&self) -> usize {
-        16 * self.pairs.len() + 8 * MAX_WALLS * self.wall_springs.len()
+        16 * self.pairs.len() + 8 * self.rolls.len() + 8 * MAX_WALLS * (self.wall_springs.len() + self.wall_rolls.len())
     }
 
     fn sources(&self) -> ContactSources<'_> {
         ContactSources {
             pairs: &self.pairs,
             springs: &self.springs,
+            rolls: &self.rolls,
             walls: &self.walls,
             wall_springs: &self.wall_springs,
+            wall_rolls: &self.wall_rolls,
         }
     }
 }
@@ -117,8 +137,8 @@ impl ContactInputs {
 /// The contacts (δ > 0) of `sources` at disc positions and velocities `p`
 /// and `v` (interleaved) and grain angular velocities `omega` with their
 /// forces as the next force evaluation would give them, their tangential
-/// springs and, with rolling resistance, their rolling torques, into `c` and
-/// `w` (their buffers reused).
+/// springs and, with rolling resistance, their rolling torques (and with
+/// EPSD their rolling springs), into `c` and `w` (their buffers reused).
 fn records_into(
     model: &ContactModel,
     (p, v, omega): (&[f64], &[f64], &[f64]),
@@ -128,9 +148,11 @@ fn records_into(
 ) {
     let (law, contact, r) = (&model.law, &model.contact, &model.radius[..]);
     let rolling = contact.rolling.on();
+    let epsd = contact.rolling.model == RollingModel::Epsd;
+    let inertia = &contact.rolling.inertia;
     let spin = |i: usize| omega[model.grain[i] as usize];
     c.clear();
-    for (pair, &spring) in sources.pairs.iter().zip(sources.springs) {
+    for (k, (pair, &spring)) in sources.pairs.iter().zip(sources.springs).enumerate() {
         let (i, j) = (pair[0] as usize, pair[1] as usize);
         let (dx, dy) = (p[2 * i] - p[2 * j], p[2 * i + 1] - p[2 * j + 1]);
         let dist = (dx * dx + dy * dy).sqrt();
@@ -140,7 +162,12 @@ fn records_into(
         }
         let (nx, ny) = (dx / dist, dy / dist);
         let approach = -((v[2 * i] - v[2 * j]) * nx + (v[2 * i + 1] - v[2 * j + 1]) * ny);
-        let roll = (spin(i) - spin(j), r[i] * r[j] / (r[i] + r[j]));
+        let roll = Rolling {
+            rate: spin(i) - spin(j),
+            radius: rolling_radius(r[i], r[j]),
+            inertia: rolling_inertia(r[i], r[j], inertia),
+            spring: sources.rolls.get(k).copied().unwrap_or(0.0),
+        };
         let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, roll);
         c.pair.push([i as u32, j as u32]);
         c.normal_force.push(fnorm);
@@ -150,6 +177,9 @@ fn records_into(
         c.sliding.push(sliding);
         if rolling {
             c.rolling_torque.push(torque);
+        }
+        if epsd {
+            c.rolling_spring.push(roll.spring);
         }
     }
     w.clear();
@@ -161,7 +191,13 @@ fn records_into(
             }
             let approach = -(v[2 * i] * wall.normal[0] + v[2 * i + 1] * wall.normal[1]);
             let spring = sources.wall_springs[i][k];
-            let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, (spin(i), r[i]));
+            let roll = Rolling {
+                rate: spin(i),
+                radius: r[i],
+                inertia: wall_rolling_inertia(r[i], inertia),
+                spring: sources.wall_rolls.get(i).map_or(0.0, |s| s[k]),
+            };
+            let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, roll);
             w.disc.push(i as u32);
             w.wall.push(k as u8);
             w.normal_force.push(fnorm);
@@ -171,6 +207,9 @@ fn records_into(
             w.sliding.push(sliding);
             if rolling {
                 w.rolling_torque.push(torque);
+            }
+            if epsd {
+                w.rolling_spring.push(roll.spring);
             }
         }
     }
@@ -290,15 +329,32 @@ impl World {
             self.derive_discs();
         }
         let friction = self.settings().contact.friction > 0.0;
+        let epsd = self.settings().contact.rolling.model == RollingModel::Epsd;
+        if epsd
+            && (contacts.rolling_spring.len() != contacts.len()
+                || wall_contacts.rolling_spring.len() != wall_contacts.len())
+        {
+            return Err(
+                "the frame holds no rolling springs (a run with EPSD rolling resistance needs them to continue exactly)"
+                    .into(),
+            );
+        }
         self.rebuild_list(false);
-        for (p, &spring) in contacts.pair.iter().zip(&contacts.tangential_spring) {
+        for (n, (p, &spring)) in contacts.pair.iter().zip(&contacts.tangential_spring).enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
             if i >= nd || j >= nd {
                 return Err(format!("contact ({i}, {j}) names a disc beyond the {nd} discs"));
             }
             let (a, b) = (internal_of[i] as usize, internal_of[j] as usize);
             match self.list.find(a.min(b), a.max(b)) {
-                Some(k) => self.list.xi[k] = if friction { spring } else { 0.0 },
+                Some(k) => {
+                    self.list.xi[k] = if friction { spring } else { 0.0 };
+                    if epsd {
+                        // θ_r turns over with the pair (see NeighbourList::renumber).
+                        let theta = contacts.rolling_spring[n];
+                        self.list.roll[k] = if a < b { theta } else { -theta };
+                    }
+                }
                 None => {
                     return Err(format!(
                         "contact ({i}, {j}) is not a neighbour pair at the frame's positions"
@@ -306,20 +362,24 @@ impl World {
                 }
             }
         }
-        for s in &mut self.wall_xi {
-            *s = [0.0; crate::model::walls::MAX_WALLS];
+        for s in self.wall_xi.iter_mut().chain(&mut self.wall_roll) {
+            *s = [0.0; MAX_WALLS];
         }
-        for ((&d, &k), &spring) in wall_contacts
+        for (n, ((&d, &k), &spring)) in wall_contacts
             .disc
             .iter()
             .zip(&wall_contacts.wall)
             .zip(&wall_contacts.tangential_spring)
+            .enumerate()
         {
             let (d, k) = (d as usize, k as usize);
             if d >= nd || k >= self.walls.len() {
                 return Err(format!("wall contact ({d}, wall {k}) is out of range"));
             }
             self.wall_xi[internal_of[d] as usize][k] = if friction { spring } else { 0.0 };
+            if epsd {
+                self.wall_roll[internal_of[d] as usize][k] = wall_contacts.rolling_spring[n];
+            }
         }
         self.steps = f.step;
         let o = &f.observables;
@@ -345,8 +405,10 @@ fn contact_inputs_into(world: &World, inputs: &mut ContactInputs) {
     let ContactInputs {
         pairs,
         springs,
+        rolls,
         walls,
         wall_springs,
+        wall_rolls,
     } = inputs;
     pairs.clear();
     pairs.extend(list.pairs.iter().map(|p| {
@@ -355,8 +417,22 @@ fn contact_inputs_into(world: &World, inputs: &mut ContactInputs) {
     }));
     springs.clear();
     springs.extend_from_slice(&list.xi);
+    // θ_r turns over with a pair whose ids run the other way.
+    rolls.clear();
+    rolls.extend(list.roll.iter().zip(&list.pairs).map(|(&theta, p)| {
+        if id[p[0] as usize] < id[p[1] as usize] {
+            theta
+        } else {
+            -theta
+        }
+    }));
     walls.clone_from(&world.walls);
     by_id(id, &world.wall_xi, wall_springs);
+    if list.rolling {
+        by_id(id, &world.wall_roll, wall_rolls);
+    } else {
+        wall_rolls.clear();
+    }
 }
 
 /// The world's state as a frame at `time` of phase `phase` (contacts and
@@ -448,16 +524,30 @@ fn add_contacts(model: &ContactModel, sources: ContactSources, f: &mut Frame) {
         &f.grain_angular_velocity[..],
     );
     records_into(model, state, sources, c, w);
-    let (law, contact) = (&model.law, &model.contact);
-    let kt = contact.tangential_stiffness;
-    let energy = |overlap: &[f64], spring: &[f64]| -> f64 {
-        overlap
-            .iter()
-            .zip(spring)
-            .map(|(&o, &x)| law.energy(o) + 0.5 * kt * x * x)
-            .sum()
+    let (law, contact, r) = (&model.law, &model.contact, &model.radius);
+    let (kt, kr) = (contact.tangential_stiffness, contact.rolling.stiffness);
+    // u(δ) + ½·κ_t·ξ² + ½·k_r·θ_r², k_r = K_r·R_r² (θ_r zero without EPSD).
+    let energy = |overlap: &[f64], spring: &[f64], roll: &dyn Fn(usize) -> (f64, f64)| -> f64 {
+        // −0.0, the neutral element `Iterator::sum` starts from.
+        let mut e = -0.0;
+        for (n, (&o, &x)) in overlap.iter().zip(spring).enumerate() {
+            let (radius, theta) = roll(n);
+            e += law.energy(o) + 0.5 * kt * x * x + 0.5 * kr * radius * radius * theta * theta;
+        }
+        e
+    };
+    let pair_roll = |n: usize| match c.rolling_spring.get(n) {
+        Some(&theta) => (
+            rolling_radius(r[c.pair[n][0] as usize], r[c.pair[n][1] as usize]),
+            theta,
+        ),
+        None => (0.0, 0.0),
+    };
+    let wall_roll = |n: usize| match w.rolling_spring.get(n) {
+        Some(&theta) => (r[w.disc[n] as usize], theta),
+        None => (0.0, 0.0),
     };
     f.observables.potential_elastic =
-        energy(&c.overlap, &c.tangential_spring) + energy(&w.overlap, &w.tangential_spring);
+        energy(&c.overlap, &c.tangential_spring, &pair_roll) + energy(&w.overlap, &w.tangential_spring, &wall_roll);
     f.observables.contacts = (c.len() + w.len()) as u64;
 }

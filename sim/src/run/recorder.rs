@@ -15,6 +15,7 @@
 //! again while a core is lent, the simulation waits.
 //! A frame reaches the disk within `record.flush_seconds` either way.
 
+use crate::model::contact::RollingModel;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -168,6 +169,7 @@ impl Recorder {
             compression: settings.compression,
             compress_floats: settings.compress_floats,
             rolling_torque: column.world.settings().contact.rolling.on(),
+            rolling_spring: column.world.settings().contact.rolling.model == RollingModel::Epsd,
             ..WriteOptions::default()
         };
         let (sender, receiver) = channel::<Message>();

@@ -4,7 +4,8 @@
 //! build. Work per build and per step is O(N).
 //!
 //! The list is a half list sorted by (i, j), i < j, discs of different
-//! grains only. The tangential history ξ of each pair lives beside it and is
+//! grains only. The tangential history ξ of each pair (and, when rolling
+//! resistance is on, the rolling spring θ_r) lives beside it and is
 //! carried over to the new list at a rebuild. Discs are cut into blocks of
 //! [`DISCS_PER_BLOCK`] by index; a block's pairs (those whose first disc is
 //! in it) are a contiguous range of the list, and every disc has the list
@@ -37,6 +38,11 @@ pub struct NeighbourList {
     /// and writes the new springs elsewhere (so that two threads may both
     /// compute one pair): see [`Self::advance_springs`].
     pub xi: Vec<f64>,
+    /// Whether the list keeps a rolling spring per pair in `roll`; when not,
+    /// `roll` stays empty.
+    pub rolling: bool,
+    /// Rolling spring θ_r of each pair (rad), as `xi`: see [`Self::advance_rolling`].
+    pub roll: Vec<f64>,
     /// Pairs of disc i are `start[i]..start[i + 1]`.
     start: Vec<u32>,
     /// Cross pairs (i, d), i in an earlier block than d, are
@@ -58,9 +64,10 @@ pub struct NeighbourList {
     chunks: Vec<ChunkPairs>,
     old_pairs: Vec<[u32; 2]>,
     old_xi: Vec<f64>,
+    old_roll: Vec<f64>,
     old_start: Vec<u32>,
-    /// Pairs and springs being renumbered (see [`Self::renumber`]).
-    renumbered: Vec<([u32; 2], f64)>,
+    /// Pairs and springs (ξ, θ_r) being renumbered (see [`Self::renumber`]).
+    renumbered: Vec<([u32; 2], f64, f64)>,
 }
 
 impl NeighbourList {
@@ -69,6 +76,12 @@ impl NeighbourList {
             skin,
             ..Default::default()
         }
+    }
+
+    /// The list keeping a rolling spring per pair (`on`) or not.
+    pub fn with_rolling(mut self, on: bool) -> Self {
+        self.rolling = on;
+        self
     }
 
     /// Whether the list must be rebuilt for `discs` discs of which the one
@@ -88,7 +101,8 @@ impl NeighbourList {
     }
 
     /// Rebuilds the list from disc positions; with `keep_history` the
-    /// tangential spring of every pair present before and after is kept.
+    /// springs (ξ, and θ_r with `rolling`) of every pair present before and
+    /// after are kept.
     /// The pair search runs on `threads` threads; the list is the same for any count.
     pub fn build(&mut self, x: &[f64], y: &[f64], radius: &[f64], grain: &[u32], keep_history: bool, threads: usize) {
         let n = x.len();
@@ -174,10 +188,13 @@ impl NeighbourList {
 
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.xi, &mut self.old_xi);
+        std::mem::swap(&mut self.roll, &mut self.old_roll);
         std::mem::swap(&mut self.start, &mut self.old_start);
         let old = OldList {
             pairs: &self.old_pairs,
             xi: &self.old_xi,
+            rolling: self.rolling,
+            roll: (self.rolling && self.old_roll.len() == self.old_pairs.len()).then_some(&self.old_roll[..]),
             start: &self.old_start,
             present: keep_history && self.old_start.len() == n + 1,
         };
@@ -215,6 +232,7 @@ impl NeighbourList {
         }
         self.pairs.resize(total, [0, 0]);
         self.xi.resize(total, 0.0);
+        self.roll.resize(if self.rolling { total } else { 0 }, 0.0);
         self.start.resize(n + 1, 0);
         self.start[0] = 0;
         self.ref_x.resize(n, 0.0);
@@ -222,6 +240,8 @@ impl NeighbourList {
         {
             let pairs = Shared::new(&mut self.pairs);
             let xi = Shared::new(&mut self.xi);
+            let roll = Shared::new(&mut self.roll);
+            let rolling = self.rolling;
             let start = Shared::new(&mut self.start[1..]);
             let (ref_x, ref_y) = (Shared::new(&mut self.ref_x), Shared::new(&mut self.ref_y));
             let buffers = &self.chunks[..chunks];
@@ -232,7 +252,10 @@ impl NeighbourList {
                 // its own discs' starts and positions: disjoint ranges.
                 unsafe {
                     pairs.range(own.clone()).copy_from_slice(&b.pairs);
-                    xi.range(own).copy_from_slice(&b.xi);
+                    xi.range(own.clone()).copy_from_slice(&b.xi);
+                    if rolling {
+                        roll.range(own).copy_from_slice(&b.roll);
+                    }
                     let mut at = b.offset as u32;
                     for (s, &count) in start.range(discs.clone()).iter_mut().zip(&b.counts) {
                         at += count;
@@ -268,25 +291,32 @@ impl NeighbourList {
     }
 
     /// Renames disc `i` to `new_of_old[i]` in every pair, keeping each
-    /// pair's spring (ξ does not change sign when a pair's discs swap: the
-    /// normal and the tangent both turn over). The list then holds the old
+    /// pair's springs (ξ does not change sign when a pair's discs swap: the
+    /// normal and the tangent both turn over; θ_r, the integral of
+    /// ω_first − ω_second, does). The list then holds the old
     /// pairs, for the history of the next build, which must follow at once
     /// (the cross lists and reference positions are stale until then).
     pub fn renumber(&mut self, new_of_old: &[u32]) {
         self.renumbered.clear();
-        for (p, &xi) in self.pairs.iter().zip(&self.xi) {
+        for (k, (p, &xi)) in self.pairs.iter().zip(&self.xi).enumerate() {
             let (a, b) = (new_of_old[p[0] as usize], new_of_old[p[1] as usize]);
-            self.renumbered.push(([a.min(b), a.max(b)], xi));
+            let roll = if self.rolling { self.roll[k] } else { 0.0 };
+            let roll = if a < b { roll } else { -roll };
+            self.renumbered.push(([a.min(b), a.max(b)], xi, roll));
         }
-        self.renumbered.sort_unstable_by_key(|&(p, _)| p);
+        self.renumbered.sort_unstable_by_key(|&(p, _, _)| p);
         let n = new_of_old.len();
         self.pairs.clear();
         self.xi.clear();
+        self.roll.clear();
         self.start.clear();
         self.start.resize(n + 1, 0);
-        for &(p, xi) in &self.renumbered {
+        for &(p, xi, roll) in &self.renumbered {
             self.pairs.push(p);
             self.xi.push(xi);
+            if self.rolling {
+                self.roll.push(roll);
+            }
             self.start[p[0] as usize + 1] += 1;
         }
         running_sum(&mut self.start);
@@ -300,6 +330,13 @@ impl NeighbourList {
     pub fn advance_springs(&mut self, next: &mut Vec<f64>) {
         assert_eq!(next.len(), self.xi.len(), "one new spring per pair");
         std::mem::swap(&mut self.xi, next);
+    }
+
+    /// [`Self::advance_springs`] for the rolling springs.
+    pub fn advance_rolling(&mut self, next: &mut Vec<f64>) {
+        assert!(self.rolling, "the list keeps rolling springs");
+        assert_eq!(next.len(), self.roll.len(), "one new rolling spring per pair");
+        std::mem::swap(&mut self.roll, next);
     }
 
     /// Pairs (d, j) of disc d: a contiguous range of the list.

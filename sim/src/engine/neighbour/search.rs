@@ -178,6 +178,10 @@ pub(super) struct Grid<'a> {
 pub(super) struct OldList<'a> {
     pub(super) pairs: &'a [[u32; 2]],
     pub(super) xi: &'a [f64],
+    /// The new list keeps rolling springs.
+    pub(super) rolling: bool,
+    /// The old rolling springs, when it kept them.
+    pub(super) roll: Option<&'a [f64]>,
     pub(super) start: &'a [u32],
     /// False for a first build or when history is not kept.
     pub(super) present: bool,
@@ -192,6 +196,8 @@ pub(super) struct ChunkPairs {
     pub(super) offset: usize,
     pub(super) pairs: Vec<[u32; 2]>,
     pub(super) xi: Vec<f64>,
+    /// With rolling springs kept: θ_r of each pair (else empty).
+    pub(super) roll: Vec<f64>,
     pub(super) counts: Vec<u32>,
     pub(super) cross: Vec<u32>,
     /// The second discs one disc's search keeps (scratch).
@@ -210,6 +216,7 @@ impl ChunkPairs {
     ) {
         self.pairs.clear();
         self.xi.clear();
+        self.roll.clear();
         self.counts.clear();
         self.cross.clear();
         let (nx, ny) = (grid.nx, grid.ny);
@@ -250,15 +257,20 @@ impl ChunkPairs {
             // Carry the springs over (merge of two lists sorted by j).
             let base = self.xi.len();
             self.xi.resize(base + own.len(), 0.0);
+            if old.rolling {
+                self.roll.resize(base + own.len(), 0.0);
+            }
             if old.present {
-                let xi = &mut self.xi[base..];
                 let (mut a, a_end) = (old.start[i] as usize, old.start[i + 1] as usize);
-                for (p, spring) in own.iter().zip(xi) {
+                for (k, p) in own.iter().enumerate() {
                     while a < a_end && old.pairs[a][1] < p[1] {
                         a += 1;
                     }
                     if a < a_end && old.pairs[a][1] == p[1] {
-                        *spring = old.xi[a];
+                        self.xi[base + k] = old.xi[a];
+                        if let Some(roll) = old.roll {
+                            self.roll[base + k] = roll[a];
+                        }
                     }
                 }
             }

@@ -7,12 +7,14 @@
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
+use crate::engine::batch::PairSprings;
 use crate::engine::forces::{
     ContactTotals, DiscState, ForceScratch, NearWall, PendingSum, block_pass, boundary_pass, disc_forces, near_walls,
 };
 use crate::engine::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::engine::numbering::{Numbering, invert, spatial_order};
 use crate::model::contact::law::{ElasticLaw, Law, WithLaw};
+use crate::model::contact::rolling::{DiscInertia, rolling_radius};
 use crate::model::contact::{ContactParams, ContactStep, Springs};
 use crate::model::failure::{FailureKind, NumericalFailure};
 use crate::model::grains::{self, Discs, GrainSpec, Grains, MassShape};
@@ -147,6 +149,9 @@ pub struct World {
     pub walls: Vec<Wall>,
     /// Tangential spring of each disc against each wall.
     pub(crate) wall_xi: Vec<[f64; MAX_WALLS]>,
+    /// Rolling spring θ_r of each disc against each wall (rad); zero
+    /// without EPSD rolling resistance.
+    pub(crate) wall_roll: Vec<[f64; MAX_WALLS]>,
     /// Discs within a skin of a wall at the last list build.
     near_walls: Vec<NearWall>,
     /// The threads' shares of the grains and of the discs (the same for
@@ -161,6 +166,8 @@ pub struct World {
     /// pass while it reads the list's springs (length; see
     /// [`NeighbourList::advance_springs`]). One per pair after each build.
     next_springs: Vec<f64>,
+    /// The same for the rolling springs, with rolling resistance (rad).
+    next_rolls: Vec<f64>,
     /// Each thread's scratch of the force pass: its batch lanes and the
     /// pairs reaching into its share.
     force_scratch: Vec<ForceScratch>,
@@ -194,8 +201,9 @@ pub struct World {
 impl World {
     /// Builds a world from grain specs and walls, and evaluates the forces
     /// of the initial state (without advancing any tangential spring).
-    pub fn new(specs: &[GrainSpec], walls: Vec<Wall>, settings: WorldSettings) -> Self {
+    pub fn new(specs: &[GrainSpec], walls: Vec<Wall>, mut settings: WorldSettings) -> Self {
         assert!(walls.len() <= MAX_WALLS, "at most {MAX_WALLS} walls");
+        settings.contact.rolling.inertia = DiscInertia::new(settings.mass_shape, settings.density);
         let (grains, discs) = grains::build(
             specs,
             (settings.density, settings.mass_shape),
@@ -207,8 +215,9 @@ impl World {
         let alone = Alone::default();
         let mut world = World {
             kick: KickArrays::default(),
-            list: NeighbourList::new(settings.skin),
+            list: NeighbourList::new(settings.skin).with_rolling(settings.contact.rolling.on()),
             next_springs: Vec::new(),
+            next_rolls: Vec::new(),
             force_scratch: vec![ForceScratch::default(); settings.threads.clamp(1, MAX_THREADS)],
             state: vec![DiscState::default(); n_discs],
             pending: vec![PendingSum::default(); n_discs],
@@ -217,6 +226,7 @@ impl World {
             disc_checks: vec![ContactTotals::default(); chunk_count(n_discs, DISC_CHUNK)],
             grain_totals: vec![GrainTotals::default(); chunk_count(grains.len(), GRAIN_CHUNK)],
             wall_xi: vec![[0.0; MAX_WALLS]; n_discs],
+            wall_roll: vec![[0.0; MAX_WALLS]; n_discs],
             near_walls: Vec::new(),
             numbering: Numbering::identity(grains.len(), n_discs),
             grain_shares: Shares::new(settings.threads, grains.len(), GRAIN_CHUNK).with_alone(alone.clone()),
@@ -305,7 +315,7 @@ impl World {
         for (k, w) in self.walls.iter_mut().enumerate() {
             if w.name == name {
                 w.active = false;
-                for s in &mut self.wall_xi {
+                for s in self.wall_xi.iter_mut().chain(&mut self.wall_roll) {
                     s[k] = 0.0;
                 }
             }
@@ -327,6 +337,12 @@ impl World {
 
     fn rolling(&self) -> bool {
         self.settings.contact.rolling.on()
+    }
+
+    /// Whether a list build carries springs over: ξ with friction, θ_r with
+    /// rolling resistance.
+    fn keeps_history(&self) -> bool {
+        self.friction() || self.rolling()
     }
 
     fn drag(&self) -> bool {
@@ -410,12 +426,13 @@ impl World {
         );
         self.kick.permute(&b.grain_order, &mut b.arrays.f64s);
         grains::permute(&mut self.wall_xi, &b.disc_order, &mut b.walls);
+        grains::permute(&mut self.wall_roll, &b.disc_order, &mut b.walls);
         grains::permute(grain_id, &b.grain_order, &mut b.ids);
         grains::permute(disc_id, &b.disc_order, &mut b.ids);
         invert(&b.disc_order, &mut b.inverse);
         self.list.renumber(&b.inverse);
         self.refresh_state();
-        self.rebuild_list(self.friction());
+        self.rebuild_list(self.keeps_history());
         self.numbering.steps_at_last = self.steps;
     }
 
@@ -467,7 +484,7 @@ impl World {
         let t1 = Instant::now();
         let rebuilt = self.list.needs_rebuild_after(moved, self.state.len());
         if rebuilt {
-            self.rebuild_list(FRICTION);
+            self.rebuild_list(FRICTION || ROLLING);
         }
         let t2 = Instant::now();
         let totals = self.forces_impl::<L, FRICTION, ROLLING, DRAG, true, WORK>(step);
@@ -505,6 +522,7 @@ impl World {
         // One new spring per pair; the values left in it are never read (the
         // force pass writes every pair's before `advance_springs`).
         self.next_springs.resize(self.list.pairs.len(), 0.0);
+        self.next_rolls.resize(self.list.roll.len(), 0.0);
         near_walls(
             &self.walls,
             x,

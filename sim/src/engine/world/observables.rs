@@ -22,18 +22,24 @@ impl World {
         (0..g.len()).map(|i| -g.mass[i] * (gx * g.x[i] + gy * g.y[i])).sum()
     }
 
-    /// Elastic energy stored in contacts: Σ u(δ) + ½·κ_t·ξ², pairs and walls.
+    /// Elastic energy stored in contacts: Σ u(δ) + ½·κ_t·ξ² + ½·k_r·θ_r²
+    /// (k_r = K_r·R_r², EPSD rolling), pairs and walls.
     pub fn elastic_energy(&self) -> f64 {
         let law = self.settings.law;
         let kt = self.settings.contact.tangential_stiffness;
+        let kr = self.settings.contact.rolling.stiffness;
         let (x, y) = self.disc_positions();
         let r = &self.discs.radius;
         let mut e = 0.0;
-        for (p, xi) in self.list.pairs.iter().zip(&self.list.xi) {
+        for (k, (p, xi)) in self.list.pairs.iter().zip(&self.list.xi).enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let overlap = r[i] + r[j] - centre_distance(x, y, i, j);
             if overlap > 0.0 {
                 e += law.energy(overlap) + 0.5 * kt * xi * xi;
+                if let Some(&theta) = self.list.roll.get(k) {
+                    let radius = rolling_radius(r[i], r[j]);
+                    e += 0.5 * kr * radius * radius * theta * theta;
+                }
             }
         }
         e + self.wall_elastic_energy(None)
@@ -44,6 +50,7 @@ impl World {
     pub(super) fn wall_elastic_energy(&self, name: Option<&str>) -> f64 {
         let law = self.settings.law;
         let kt = self.settings.contact.tangential_stiffness;
+        let kr = self.settings.contact.rolling.stiffness;
         let (x, y) = self.disc_positions();
         let r = &self.discs.radius;
         let mut e = 0.0;
@@ -56,7 +63,8 @@ impl World {
             for i in 0..r.len() {
                 let overlap = w.overlap(x[i], y[i], r[i]);
                 if overlap > 0.0 {
-                    e += law.energy(overlap) + 0.5 * kt * self.wall_xi[i][k] * self.wall_xi[i][k];
+                    let (xi, theta) = (self.wall_xi[i][k], self.wall_roll[i][k]);
+                    e += law.energy(overlap) + 0.5 * kt * xi * xi + 0.5 * kr * r[i] * r[i] * theta * theta;
                 }
             }
         }

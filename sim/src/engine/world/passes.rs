@@ -162,7 +162,7 @@ impl World {
         step: ContactStep<L>,
     ) -> GrainTotals {
         if self.list.builds == 0 {
-            self.rebuild_list(FRICTION);
+            self.rebuild_list(FRICTION || ROLLING);
         }
         if !self.rod_path {
             return self.pairs_and_kick_single::<L, FRICTION, ROLLING, DRAG, KICK, WORK>(step);
@@ -170,7 +170,7 @@ impl World {
         let n_discs = self.state.len();
         let state = &self.state[..];
         let sums = (
-            Shared::new(&mut self.next_springs),
+            (Shared::new(&mut self.next_springs), Shared::new(&mut self.next_rolls)),
             Shared::new(&mut self.pending),
             Shared::new(&mut self.force_scratch),
         );
@@ -184,6 +184,9 @@ impl World {
         );
         if FRICTION {
             self.list.advance_springs(&mut self.next_springs);
+        }
+        if ROLLING {
+            self.list.advance_rolling(&mut self.next_rolls);
         }
         let pair_check = self
             .pair_checks
@@ -216,7 +219,7 @@ impl World {
         let state = &self.state[..];
         let walls = (&self.walls[..], &self.near_walls[..], state);
         let sums = (
-            Shared::new(&mut self.next_springs),
+            (Shared::new(&mut self.next_springs), Shared::new(&mut self.next_rolls)),
             Shared::new(&mut self.pending),
             Shared::new(&mut self.force_scratch),
         );
@@ -225,7 +228,7 @@ impl World {
         let n = g.len();
         let force = SharedTriple::new(&mut g.fx, &mut g.fy, &mut g.torque);
         let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
-        let swall = Shared::new(&mut self.wall_xi);
+        let swall = (Shared::new(&mut self.wall_xi), Shared::new(&mut self.wall_roll));
         let (mass, inertia, reach) = (&g.mass, &g.inertia, &g.reach);
         let kick = &self.kick;
         let spending = &sums.1;
@@ -243,7 +246,7 @@ impl World {
                     (
                         force.range(r.clone()),
                         velocity.range(r.clone()),
-                        swall.range(r.clone()),
+                        (swall.0.range(r.clone()), swall.1.range(r.clone())),
                         spending.range(r.clone()),
                     )
                 };
@@ -299,6 +302,9 @@ impl World {
         if FRICTION {
             self.list.advance_springs(&mut self.next_springs);
         }
+        if ROLLING {
+            self.list.advance_rolling(&mut self.next_rolls);
+        }
         // The checks and sums in block order, as two passes summed them.
         let blocks = &self.block_totals;
         let pair_check = blocks.iter().fold(ContactTotals::default(), |a, b| a.merge(b.0));
@@ -316,14 +322,14 @@ impl World {
         let d = &mut self.discs;
         let n = d.radius.len();
         let force = SharedTriple::new(&mut d.fx, &mut d.fy, &mut d.torque);
-        let swall = Shared::new(&mut self.wall_xi);
+        let swall = (Shared::new(&mut self.wall_xi), Shared::new(&mut self.wall_roll));
         let spending = Shared::new(&mut self.pending);
         for_each_share(&mut self.disc_shares, n, DISC_CHUNK, &mut self.disc_checks, |r, _| {
             // SAFETY: chunks are disjoint ranges of 0..n discs.
             let ((fx, fy, tq), wall_xi, pending) = unsafe {
                 (
                     force.range(r.clone()),
-                    swall.range(r.clone()),
+                    (swall.0.range(r.clone()), swall.1.range(r.clone())),
                     spending.range(r.clone()),
                 )
             };
@@ -392,13 +398,13 @@ impl World {
 /// The pair pass of block `discs` of thread share `share` (first block of a
 /// later share: the pairs reaching into the share from an earlier one
 /// first, see [`boundary_pass`]): forces summed into `pending`, new springs
-/// into the list's second buffer. `sums` are (new springs, per-disc sums,
-/// per-thread force scratch).
+/// into the list's second buffers. `sums` are ((new springs, new rolling
+/// springs), per-disc sums, per-thread force scratch).
 #[inline(always)]
 fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     (state, list): (&[DiscState], &NeighbourList),
-    (sxi_next, spending, sscratch): &(Shared<'_, f64>, Shared<'_, PendingSum>, Shared<'_, ForceScratch>),
+    ((sxi_next, sroll_next), spending, sscratch): &NextSprings,
     discs: Range<usize>,
     share: &Share,
 ) -> ContactTotals {
@@ -413,10 +419,27 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WO
     if k > 0 && discs.start == share.start {
         boundary_pass::<L, FRICTION, ROLLING>(step, state, list, share, scratch, pending);
     }
-    let xi_next = unsafe { sxi_next.range(pairs.clone()) };
-    let pairs = (&list.pairs[pairs.clone()], &list.xi[pairs], xi_next);
-    block_pass::<L, FRICTION, ROLLING, WORK>(step, state, pairs, (discs.start, pending), &mut scratch.batch)
+    let springs = PairSprings {
+        pairs: &list.pairs[pairs.clone()],
+        xi: &list.xi[pairs.clone()],
+        xi_next: unsafe { sxi_next.range(pairs.clone()) },
+        roll: if ROLLING { &list.roll[pairs.clone()] } else { &[] },
+        roll_next: if ROLLING {
+            unsafe { sroll_next.range(pairs) }
+        } else {
+            &mut []
+        },
+    };
+    block_pass::<L, FRICTION, ROLLING, WORK>(step, state, springs, (discs.start, pending), &mut scratch.batch)
 }
+
+/// What [`pair_block`]s share: the new springs and rolling springs of the
+/// list's pairs, the discs' pending sums and each thread's scratch.
+type NextSprings<'a> = (
+    (Shared<'a, f64>, Shared<'a, f64>),
+    Shared<'a, PendingSum>,
+    Shared<'a, ForceScratch>,
+);
 
 /// The packed states of a chunk of discs from the arrays of their grains
 /// (grain i is disc i): with AVX2, four discs are transposed in registers and

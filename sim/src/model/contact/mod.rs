@@ -1,13 +1,14 @@
 //! The contact model of MODEL.md §3, composed of sub-models written once:
 //! the elastic law f_el(δ) ([`law`]), the normal viscous term ([`damping`])
-//! and the tangential spring with its Coulomb cap ([`tangential`]). The
+//! and the tangential spring with its Coulomb cap ([`tangential`]) and the
+//! rolling resistance ([`rolling`]). The
 //! pair pass (lanes of 64 contacts), the walls (one contact at a time) and
 //! the recorder all call [`ContactStep::resolve`] on a contact's relative
 //! motion; only the geometry that gives that motion is theirs.
 //!
-//! The model is stateless: a contact's spring ξ lives beside its neighbour
-//! pair (or disc–wall entry) and goes in and out through [`Approach`] and
-//! [`Response`]. A new sub-model (rolling resistance, say) is a file here
+//! The model is stateless: a contact's springs (ξ, and θ_r for EPSD
+//! rolling) live beside its neighbour pair (or disc–wall entry) and go in
+//! and out through [`Approach`] and [`Response`]. A new sub-model is a file here
 //! and one step in [`ContactStep::resolve`], with its inputs in
 //! [`Approach`] and its outputs in [`Response`].
 
@@ -99,6 +100,12 @@ pub struct Approach {
     /// R_r, the rolling radius ([`rolling::rolling_radius`]; r against a
     /// wall) (length). Read only with ROLLING.
     pub rolling_radius: f64,
+    /// I_r, the rolling inertia ([`rolling::rolling_inertia`]) (mass·length²).
+    /// Read only with ROLLING.
+    pub rolling_inertia: f64,
+    /// θ_r, the rolling spring before the step (rad); zero but for EPSD.
+    /// Read only with ROLLING.
+    pub rolling_spring: f64,
 }
 
 /// The model's answer for one contact: forces on the first body (the
@@ -119,9 +126,13 @@ pub struct Response {
     /// With ROLLING: M_r, the rolling torque on the first body (−M_r on
     /// the second) (torque).
     pub rolling_torque: f64,
-    /// With ROLLING and WORK: −M_r·ω_r, the power the rolling torque
-    /// dissipates (its work over a step is this times dt).
-    pub rolling_power: f64,
+    /// With ROLLING: θ_r after the step (rad); zero when open and for the
+    /// constant torque.
+    pub rolling_spring: f64,
+    /// With ROLLING and WORK: the energy the rolling torque dissipated over
+    /// the step: −M_r·ω_r·dt for the constant torque, that less the change
+    /// of ½·k_r·θ_r² for EPSD ([`rolling::capped_dissipated`]).
+    pub rolling_work: f64,
 }
 
 impl<L: ElasticLaw> ContactStep<L> {
@@ -165,13 +176,51 @@ impl<L: ElasticLaw> ContactStep<L> {
             r.sliding = s.sliding;
         }
         if ROLLING {
-            let torque = rolling::constant(a.rolling_rate, normal, p.rolling.friction, a.rolling_radius);
-            r.rolling_torque = if a.touching { torque } else { 0.0 };
-            if WORK {
-                r.rolling_power = -r.rolling_torque * a.rolling_rate;
-            }
+            self.roll::<WORK>(&a, normal, &mut r);
         }
         r
+    }
+
+    /// The rolling torque under F_n = `normal` into `r`: both models are
+    /// computed and one selected (branch-free, as [`Self::resolve`]).
+    #[inline(always)]
+    fn roll<const WORK: bool>(&self, a: &Approach, normal: f64, r: &mut Response) {
+        let p = &self.params.rolling;
+        let rate = a.rolling_rate;
+        let constant = rolling::constant(rate, normal, p.friction, a.rolling_radius);
+        let stiffness = p.stiffness * a.rolling_radius * a.rolling_radius;
+        let damping = rolling::damping_of(p.damping, a.rolling_inertia, stiffness);
+        let increment = rate * self.dt;
+        let s = rolling::epsd(
+            a.rolling_spring,
+            rate,
+            self.dt,
+            normal,
+            p.friction,
+            a.rolling_radius,
+            (stiffness, damping),
+            a.touching,
+        );
+        let epsd = p.model == RollingModel::Epsd;
+        let torque = if epsd { s.force } else { constant };
+        r.rolling_torque = if a.touching { torque } else { 0.0 };
+        r.rolling_spring = if epsd { s.spring } else { 0.0 };
+        if WORK {
+            let spring_work =
+                rolling::capped_dissipated(a.rolling_spring, &s, increment, rate, stiffness, damping, a.touching);
+            // A spring at zero stores nothing (and the padding lanes of a
+            // batch, of zero radius, would give 0·NaN).
+            let spring_work = if a.rolling_spring == 0.0 && !a.touching {
+                0.0
+            } else {
+                spring_work
+            };
+            r.rolling_work = if epsd {
+                spring_work
+            } else {
+                -r.rolling_torque * rate * self.dt
+            };
+        }
     }
 
     /// [`Self::resolve`] on `W` contacts at once (a scalar is width 1).

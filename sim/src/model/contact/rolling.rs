@@ -20,6 +20,8 @@
 //! The same capped spring–dashpot, with the tangential spring's constants,
 //! is the tangential damping of [`super::tangential`].
 
+use crate::model::grains::MassShape;
+
 /// Which rolling resistance the contacts have.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RollingModel {
@@ -28,8 +30,9 @@ pub enum RollingModel {
     None,
     /// The constant torque of [`constant`].
     Constant,
-    // EPSD ([`epsd`]) is written and tested here but not yet selectable:
-    // it needs a rolling spring per contact beside the tangential one.
+    /// The elastic–plastic spring–dashpot of [`epsd`], with a rolling
+    /// spring θ_r per contact.
+    Epsd,
 }
 
 /// Constants of the rolling resistance.
@@ -38,6 +41,39 @@ pub struct RollingParams {
     pub model: RollingModel,
     /// μ_r, dimensionless: |M_r| ≤ μ_r·R_r·|F_n|.
     pub friction: f64,
+    /// EPSD: K_r, the rolling stiffness per R_r² (force/length), k_r =
+    /// K_r·R_r²; by default 2.25·κ_n·μ_r² ([`default_stiffness`]).
+    pub stiffness: f64,
+    /// EPSD: η_r, the dashpot as a fraction of critical ([`damping_of`]).
+    pub damping: f64,
+    /// J + m·r² of one disc, for the rolling inertia I_r of
+    /// [`rolling_inertia`]; set by the world from its density and mass shape.
+    pub inertia: DiscInertia,
+}
+
+/// J + m·r² of a disc of radius r (mass·length²), the inertia of its
+/// rotation about a point of its rim: `coefficient`·r⁵ for sphere masses
+/// ((7/5)·(4/3)·π·ρ), `coefficient`·r⁴ for flat discs ((3/2)·π·ρ).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiscInertia {
+    pub coefficient: f64,
+    pub flat: bool,
+}
+
+impl DiscInertia {
+    pub fn new(shape: MassShape, density: f64) -> Self {
+        DiscInertia {
+            coefficient: shape.mass(1.0, density) * (1.0 + shape.inertia(1.0, 1.0)),
+            flat: shape == MassShape::Disc,
+        }
+    }
+
+    /// J + m·r² of a disc of radius `r`.
+    #[inline(always)]
+    pub fn about_rim(&self, r: f64) -> f64 {
+        let r4 = r * r * r * r;
+        self.coefficient * if self.flat { r4 } else { r4 * r }
+    }
 }
 
 impl RollingParams {
@@ -46,6 +82,9 @@ impl RollingParams {
         self.model != RollingModel::None
     }
 }
+
+/// η_r of Ai et al. (2011), their choice for the rolling dashpot.
+pub const DEFAULT_DAMPING_RATIO: f64 = 0.3;
 
 /// A spring–dashpot with a Coulomb-like cap after one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,11 +164,27 @@ pub fn rolling_radius(ri: f64, rj: f64) -> f64 {
     ri * rj / (ri + rj)
 }
 
-/// k_r = 2.25·k_n·μ_r²·R_r² (torque per radian) for normal stiffness k_n
-/// (force/length): Iwashita & Oda (1998), as Ai et al. (2011) choose it.
+/// K_r = 2.25·k_n·μ_r² (force/length), so that k_r = K_r·R_r² (torque per
+/// radian), for normal stiffness k_n (force/length): Iwashita & Oda
+/// (1998), as Ai et al. (2011) choose it.
 #[inline(always)]
-pub fn default_stiffness(normal_stiffness: f64, friction: f64, rolling_radius: f64) -> f64 {
-    2.25 * normal_stiffness * friction * friction * rolling_radius * rolling_radius
+pub fn default_stiffness(normal_stiffness: f64, friction: f64) -> f64 {
+    2.25 * normal_stiffness * friction * friction
+}
+
+/// I_r = [1/(J_i + m_i·r_i²) + 1/(J_j + m_j·r_j²)]⁻¹, the inertia of the
+/// relative rolling of two discs about their contact (Ai et al. 2011),
+/// each disc's own J + m·r² (for the discs of a rod too).
+#[inline(always)]
+pub fn rolling_inertia(ri: f64, rj: f64, inertia: &DiscInertia) -> f64 {
+    let (a, b) = (inertia.about_rim(ri), inertia.about_rim(rj));
+    a * b / (a + b)
+}
+
+/// I_r of a disc against a wall (of infinite inertia): J + m·r².
+#[inline(always)]
+pub fn wall_rolling_inertia(ri: f64, inertia: &DiscInertia) -> f64 {
+    inertia.about_rim(ri)
 }
 
 /// C_r = η_r·2·sqrt(I_r·k_r) (torque·time per radian), η_r of the critical
@@ -256,8 +311,17 @@ mod tests {
         assert_eq!(constant(-1e-12, -40.0, 0.1, 0.25), 1.0);
         assert_eq!(constant(0.0, 40.0, 0.1, 0.25), 0.0);
         assert_eq!(rolling_radius(0.3, 0.3), 0.15);
-        let k = default_stiffness(1e4, 0.1, 0.15);
+        let k = default_stiffness(1e4, 0.1) * 0.15 * 0.15;
         assert!((k - 2.25 * 1e4 * 0.01 * 0.0225).abs() < 1e-12);
+        // J + m·r² = (7/5)·m·r² of a sphere; equal discs: half of one's; a
+        // wall: the whole.
+        let sphere = DiscInertia::new(MassShape::Sphere, 8.0);
+        let m = MassShape::Sphere.mass(0.3, 8.0);
+        assert!((sphere.about_rim(0.3) - 1.4 * m * 0.09).abs() < 1e-15);
+        assert!((rolling_inertia(0.3, 0.3, &sphere) - 0.7 * m * 0.09).abs() < 1e-15);
+        assert_eq!(wall_rolling_inertia(0.3, &sphere), sphere.about_rim(0.3));
+        let flat = DiscInertia::new(MassShape::Disc, 8.0);
+        assert!((flat.about_rim(0.3) - 1.5 * MassShape::Disc.mass(0.3, 8.0) * 0.09).abs() < 1e-15);
         assert!((damping_of(0.3, 2.0, 8.0) - 2.4).abs() < 1e-15);
     }
 }

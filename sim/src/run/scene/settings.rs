@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::rest::{Criterion, CriterionKind};
 use crate::model::contact::law::{Law, LawConstants, LawKind};
-use crate::model::contact::{ContactParams, RollingModel, RollingParams};
+use crate::model::contact::{ContactParams, RollingModel, RollingParams, rolling};
 use crate::model::grains::MassShape;
 
 /// Grain material and surrounding medium (MODEL.md §1).
@@ -94,6 +94,9 @@ pub enum RollingKind {
     /// A torque μ_r·R_r·|F_n| against the relative rolling rate, whatever
     /// its size (Ai et al. 2011, type A).
     Constant,
+    /// An elastic–plastic spring–dashpot on the relative rolling rotation,
+    /// capped at μ_r·R_r·|F_n| (Ai et al. 2011, type C; LAMMPS's `rolling sds`).
+    Epsd,
 }
 
 /// `[contact.rolling]`: the rolling resistance of every contact.
@@ -104,16 +107,29 @@ pub struct RollingSettings {
     /// μ_r, dimensionless: the torque is at most μ_r·R_r·|F_n|, R_r =
     /// r_i·r_j/(r_i + r_j) (r against a wall).
     pub friction: f64,
+    /// EPSD: K_r (force/length), the rolling stiffness k_r = K_r·R_r²
+    /// (torque per radian); 2.25·κ_n·μ_r² when absent (Iwashita & Oda 1998).
+    pub stiffness: Option<f64>,
+    /// EPSD: η_r, the rolling dashpot as a fraction of critical,
+    /// C_r = η_r·2·sqrt(I_r·k_r); 0.3 when absent (Ai et al. 2011).
+    pub damping: Option<f64>,
 }
 
 impl RollingSettings {
-    pub fn params(&self) -> RollingParams {
+    /// The constants for a contact model of normal stiffness κ_n (force/length).
+    pub fn params(&self, normal_stiffness: f64) -> RollingParams {
         RollingParams {
             model: match self.model {
                 RollingKind::None => RollingModel::None,
                 RollingKind::Constant => RollingModel::Constant,
+                RollingKind::Epsd => RollingModel::Epsd,
             },
             friction: self.friction,
+            stiffness: self
+                .stiffness
+                .unwrap_or_else(|| rolling::default_stiffness(normal_stiffness, self.friction)),
+            damping: self.damping.unwrap_or(rolling::DEFAULT_DAMPING_RATIO),
+            inertia: Default::default(),
         }
     }
 }
@@ -163,7 +179,7 @@ impl ContactSettings {
             friction: self.friction,
             tangential_stiffness: self.tangential_stiffness.unwrap_or_else(|| self.normal_stiffness()),
             clamp_attractive: self.clamp_attractive,
-            rolling: self.rolling.params(),
+            rolling: self.rolling.params(self.normal_stiffness()),
         }
     }
 }

@@ -115,6 +115,24 @@ impl Scene {
                 ),
             ));
         }
+        for (key, value, range) in [
+            ("contact.rolling.stiffness", c.rolling.stiffness, Range::Positive),
+            ("contact.rolling.damping", c.rolling.damping, Range::NonNegative),
+        ] {
+            let Some(value) = value else { continue };
+            if c.rolling.model != super::settings::RollingKind::Epsd {
+                return Err((
+                    key.into(),
+                    format!(
+                        "applies to contact.rolling.model = \"epsd\" only (the model is \"{}\")",
+                        format!("{:?}", c.rolling.model).to_lowercase()
+                    ),
+                ));
+            }
+            range
+                .check(value)
+                .map_err(|m| (key.to_string(), format!("{value} {m}")))?;
+        }
         if self.record.compression > 9 {
             return Err((
                 "record.compression".into(),
