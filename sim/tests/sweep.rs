@@ -139,6 +139,15 @@ fn the_miniature_sweep_runs_resumes_and_splits_into_indices() {
     for (k, line) in listed.iter().enumerate() {
         assert!(line.contains(&format!("run-{k:04}  completed")), "{line}");
     }
+    // --list --only shows the selected runs alone (seed 2: runs 1 and 3).
+    let (code, list, _) = sweep(&[&mini(), "--list", "--only", "seed=2"], &local);
+    assert_eq!(code, 0);
+    assert!(list.starts_with("2 of the 4 runs of sweep mini"), "{list}");
+    let listed: Vec<&str> = list.lines().skip(1).collect();
+    assert!(
+        listed.len() == 2 && listed[0].contains("run-0001") && listed[1].contains("run-0003"),
+        "{list}"
+    );
     let array = temp("array");
     for k in 0..4 {
         let (code, _, err) = sweep(&[&mini(), "--index", &k.to_string(), "--threads", "1"], &array);

@@ -76,8 +76,19 @@ pub fn sweep(args: SweepArgs) -> ExitCode {
     let dir = output.unwrap_or_else(|| PathBuf::from("out").join(&sweep.name));
     let states: Vec<RunState> = sweep.runs.iter().map(|r| state(r, &dir)).collect();
     if list {
-        println!("{} runs of sweep {} in {}", sweep.runs.len(), sweep.name, dir.display());
-        for (r, st) in sweep.runs.iter().zip(&states) {
+        let shown = sweep.runs.iter().filter(|r| selected(r)).count();
+        if wanted.is_empty() {
+            println!("{} runs of sweep {} in {}", sweep.runs.len(), sweep.name, dir.display());
+        } else {
+            println!(
+                "{shown} of the {} runs of sweep {} in {} (--only {})",
+                sweep.runs.len(),
+                sweep.name,
+                dir.display(),
+                only.join(", --only ")
+            );
+        }
+        for (r, st) in sweep.runs.iter().zip(&states).filter(|(r, _)| selected(r)) {
             println!("{:>5}  {}  {:<10}  {}", r.index, r.stem(), st.describe(), r.describe());
         }
         return ExitCode::SUCCESS;
