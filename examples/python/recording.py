@@ -109,18 +109,21 @@ class Recording:
         `normal_force` (C; along n = (x_i - x_j)/|x_i - x_j|, on i),
         `tangential_force` (C; along n turned by +90 degrees), `overlap`
         (C, L), `sliding` (C, 1 at the Coulomb cap), and in runs with
-        rolling resistance `rolling_torque` (C, on i; -M_r on j). Rows are
-        those of first[k] ... first[k] + count[k] in the flat datasets."""
+        rolling resistance `rolling_torque` (C, on i; -M_r on j), with EPSD
+        rolling resistance `rolling_spring` (C, rad). Rows are those of
+        first[k] ... first[k] + count[k] in the flat datasets."""
         g, rows = self._rows("contacts", k)
-        names = ["pair", "normal_force", "tangential_force", "overlap", "sliding", "rolling_torque"]
+        names = ["pair", "normal_force", "tangential_force", "overlap", "sliding", "rolling_torque", "rolling_spring"]
         return {name: g[name][rows] for name in names if name in g}
 
     def wall_contacts(self, k):
         """Frame k's disc-wall contacts: `disc`, `wall` (index into
         `walls`), `normal_force` (along the wall's normal), `tangential_force`,
-        `overlap`, `sliding`, and with rolling resistance `rolling_torque`."""
+        `overlap`, `sliding`, and with rolling resistance `rolling_torque`
+        (and `rolling_spring` with EPSD)."""
         g, rows = self._rows("wall_contacts", k)
-        names = ["disc", "wall", "normal_force", "tangential_force", "overlap", "sliding", "rolling_torque"]
+        names = ["disc", "wall", "normal_force", "tangential_force", "overlap", "sliding", "rolling_torque",
+                 "rolling_spring"]
         return {name: g[name][rows] for name in names if name in g}
 
     def chain_segments(self, k):

@@ -132,7 +132,7 @@ impl Phase {
 }
 
 /// Number of energy observables ([`crate::layout::ENERGY_OBSERVABLES`]).
-pub const ENERGIES: usize = 9;
+pub const ENERGIES: usize = 10;
 
 /// Scalar observables of one frame (energies in M L² T⁻²).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -141,7 +141,8 @@ pub struct Observables {
     pub kinetic_rotation: f64,
     /// −Σ M·(g·X).
     pub potential_gravity: f64,
-    /// Σ u(δ) + ½·κ_t·ξ² over pair and wall contacts.
+    /// Σ u(δ) + ½·κ_t·ξ² (+ ½·k_r·θ_r² with EPSD rolling resistance) over
+    /// pair and wall contacts.
     pub potential_elastic: f64,
     /// Work dissipated since the start of the run.
     pub dissipated_damping: f64,
@@ -152,6 +153,9 @@ pub struct Observables {
     pub dissipated_rolling: f64,
     /// Elastic energy of the wall contacts when the walls were removed.
     pub dissipated_wall_removal: f64,
+    /// Work of the tangential dashpot γ_t (zero without one, and in files
+    /// written before it existed).
+    pub dissipated_tangential_damping: f64,
     /// Pair plus wall contacts with δ > 0.
     pub contacts: u64,
 }
@@ -169,6 +173,7 @@ impl Observables {
             self.dissipated_drag,
             self.dissipated_wall_removal,
             self.dissipated_rolling,
+            self.dissipated_tangential_damping,
         ]
     }
 
@@ -184,6 +189,7 @@ impl Observables {
             dissipated_drag: e[6],
             dissipated_wall_removal: e[7],
             dissipated_rolling: e[8],
+            dissipated_tangential_damping: e[9],
             contacts,
         }
     }
@@ -200,6 +206,7 @@ impl Observables {
             + self.dissipated_drag
             + self.dissipated_wall_removal
             + self.dissipated_rolling
+            + self.dissipated_tangential_damping
     }
 }
 

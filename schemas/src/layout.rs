@@ -50,9 +50,9 @@ pub const GRAIN_SERIES: [(&str, usize, &str); 6] = [
     ("torque", 1, unit::TORQUE),
 ];
 
-/// Scalar observables under [`OBSERVABLES`]: (name, unit). The last,
-/// [`SINCE_ROLLING`], is absent from files written before rolling
-/// resistance, and read there as zero.
+/// Scalar observables under [`OBSERVABLES`]: (name, unit). The last two,
+/// [`OPTIONAL_ENERGIES`], are absent from files written before rolling
+/// resistance and tangential damping, and read there as zero.
 pub const ENERGY_OBSERVABLES: [(&str, &str); crate::frame::ENERGIES] = [
     ("kinetic_energy_translation", unit::ENERGY),
     ("kinetic_energy_rotation", unit::ENERGY),
@@ -63,10 +63,17 @@ pub const ENERGY_OBSERVABLES: [(&str, &str); crate::frame::ENERGIES] = [
     ("dissipated_drag", unit::ENERGY),
     ("dissipated_wall_removal", unit::ENERGY),
     ("dissipated_rolling", unit::ENERGY),
+    ("dissipated_tangential_damping", unit::ENERGY),
 ];
 
 /// The energy observable files before rolling resistance lack.
 pub const SINCE_ROLLING: &str = "dissipated_rolling";
+
+/// The energy observable files before tangential damping lack.
+pub const SINCE_TANGENTIAL_DAMPING: &str = "dissipated_tangential_damping";
+
+/// Energy observables a file may lack (written before they existed): read as zero.
+pub const OPTIONAL_ENERGIES: [&str; 2] = [SINCE_ROLLING, SINCE_TANGENTIAL_DAMPING];
 
 /// Per-contact datasets of the ragged contact layouts (name, unit); the
 /// index datasets (`pair`, or `disc` and `wall`) and `sliding` come beside them.

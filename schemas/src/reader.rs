@@ -139,10 +139,11 @@ impl Recording {
     }
 
     /// Whether the file holds energy observable `name`: all do but
-    /// [`layout::SINCE_ROLLING`], which files before rolling resistance
-    /// lack (read as zero).
+    /// [`layout::OPTIONAL_ENERGIES`], which files written before them lack
+    /// (read as zero).
     fn has_energy(&self, name: &str) -> bool {
-        name != layout::SINCE_ROLLING || self.file.link_exists(&format!("{}/{name}/value", layout::OBSERVABLES))
+        !layout::OPTIONAL_ENERGIES.contains(&name)
+            || self.file.link_exists(&format!("{}/{name}/value", layout::OBSERVABLES))
     }
 
     fn dataset(&self, name: &str) -> Result<Dataset> {
@@ -736,7 +737,11 @@ impl Recording {
         let v = |name: &str, len: usize| self.read_all::<f64>(&format!("{base}/{name}"), Some(len));
         let mut energies = [0.0; crate::frame::ENERGIES];
         for (e, (name, _)) in energies.iter_mut().zip(layout::ENERGY_OBSERVABLES) {
-            let absent = if name == layout::SINCE_ROLLING { 0.0 } else { f64::NAN };
+            let absent = if layout::OPTIONAL_ENERGIES.contains(&name) {
+                0.0
+            } else {
+                f64::NAN
+            };
             *e = attr::<f64>(&group, name).unwrap_or(absent);
         }
         let cp = format!("{base}/contacts");

@@ -172,24 +172,27 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A file written before rolling resistance (no `dissipated_rolling`)
-/// still opens: every frame, its rolling work read as zero, the other
-/// energies as written.
+/// A file written before rolling resistance and tangential damping (no
+/// `dissipated_rolling`, no `dissipated_tangential_damping`) still opens:
+/// every frame, those works read as zero, the other energies as written.
 #[test]
 fn files_before_rolling_resistance_read_their_rolling_work_as_zero() {
     let path = support::recorded("before-rolling");
     let written = Recording::open(&path).unwrap().observables().unwrap();
     assert!(written.iter().any(|o| o.dissipated_rolling > 0.0));
+    assert!(written.iter().any(|o| o.dissipated_tangential_damping > 0.0));
     {
         let f = hdf5::File::open_rw(&path).unwrap();
-        f.unlink(&format!("{}/{}", layout::OBSERVABLES, layout::SINCE_ROLLING))
-            .unwrap();
+        for name in layout::OPTIONAL_ENERGIES {
+            f.unlink(&format!("{}/{name}", layout::OBSERVABLES)).unwrap();
+        }
     }
     let rec = Recording::open(&path).unwrap();
     assert_eq!(rec.frames(), written.len());
     let read = rec.observables().unwrap();
     for (k, (r, w)) in read.iter().zip(&written).enumerate() {
         assert_eq!(r.dissipated_rolling, 0.0);
+        assert_eq!(r.dissipated_tangential_damping, 0.0);
         assert_eq!(r.dissipated_drag, w.dissipated_drag);
         assert_eq!(rec.frame(k, false).unwrap().observables, *r);
     }

@@ -17,6 +17,7 @@ pub fn settings(law: Law, damping: f64, friction: f64, dt: f64) -> WorldSettings
             normal_damping: damping,
             friction,
             tangential_stiffness: 5714.644,
+            tangential_damping: 0.0,
             clamp_attractive: false,
             rolling: Default::default(),
         },

@@ -63,7 +63,7 @@ fn pair_approach(l: &Lanes, k: usize, inertia: &DiscInertia) -> (Approach, [f64;
     (a, n, arms)
 }
 
-fn bits(r: &Response) -> [u64; 9] {
+fn bits(r: &Response) -> [u64; 10] {
     [
         r.normal,
         r.tangential,
@@ -71,6 +71,7 @@ fn bits(r: &Response) -> [u64; 9] {
         f64::from(u8::from(r.sliding)),
         r.damping_power,
         r.friction_work,
+        r.tangential_damping_work,
         r.rolling_torque,
         r.rolling_spring,
         r.rolling_work,
@@ -87,8 +88,16 @@ fn widths_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const 
         step: &ContactStep<L>,
         a: &[Approach],
     ) -> Vec<Response> {
+        let damped = F && step.damped();
         a.chunks_exact(W)
-            .flat_map(|c| step.resolve_lanes::<W, F, R, K>(c.try_into().unwrap()))
+            .flat_map(|c| {
+                let c = c.try_into().unwrap();
+                if damped {
+                    step.resolve_lanes::<W, F, true, R, K>(c)
+                } else {
+                    step.resolve_lanes::<W, F, false, R, K>(c)
+                }
+            })
             .collect()
     }
     let one: Vec<Response> = a.iter().map(|&c| step.resolve::<FRICTION, ROLLING, WORK>(c)).collect();
@@ -121,7 +130,7 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, co
             (0..BATCH).map(|k| pair_approach(&before, k, inertia)).collect();
         let approaches: Vec<Approach> = contacts.iter().map(|c| c.0).collect();
         widths_agree::<L, FRICTION, ROLLING, WORK>(step, &approaches);
-        let mut work = [[0.0; 8]; 3];
+        let mut work = [[0.0; 8]; 4];
         for (k, (a, n, arms)) in contacts.iter().enumerate() {
             let r = step.resolve::<FRICTION, ROLLING, WORK>(*a);
             sliding += usize::from(a.touching && r.sliding);
@@ -148,10 +157,15 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, co
             }
             work[0][k % 8] += r.damping_power;
             work[1][k % 8] += r.friction_work;
+            work[3][k % 8] += r.tangential_damping_work;
         }
         if WORK {
             assert_eq!(out.damping_work.map(f64::to_bits), work[0].map(f64::to_bits));
             assert_eq!(out.friction_work.map(f64::to_bits), work[1].map(f64::to_bits));
+            if FRICTION && step.damped() {
+                let dashpot = out.tangential_damping_work.map(f64::to_bits);
+                assert_eq!(dashpot, work[3].map(f64::to_bits));
+            }
             if ROLLING {
                 assert_eq!(out.rolling_work.map(f64::to_bits), work[2].map(f64::to_bits));
             }
@@ -250,6 +264,12 @@ fn walls_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
         if WORK {
             let damping = 0.0 + r.damping_power * step.dt;
             let friction = 0.0 + step.friction_energy(r.friction_work);
+            let dashpot = 0.0 + r.tangential_damping_work;
+            assert_eq!(
+                totals.work.tangential_damping.to_bits(),
+                dashpot.to_bits(),
+                "wall dashpot work {k}"
+            );
             assert_eq!(
                 totals.work.normal_damping.to_bits(),
                 damping.to_bits(),
@@ -315,6 +335,7 @@ fn params() -> ContactParams {
         normal_damping: 0.5,
         friction: 0.5,
         tangential_stiffness: 5715.0,
+        tangential_damping: 0.0,
         clamp_attractive: false,
         rolling: Default::default(),
     }
@@ -352,4 +373,9 @@ fn pair_wall_and_lane_widths_give_the_same_bits_for_every_law() {
         &ContactStep::new(Linear { stiffness: 5715.0 }, params(), Springs::Hold),
         5,
     );
+    // A tangential dashpot (a quarter of critical for m = 0.9).
+    let mut damped = params();
+    damped.tangential_damping = 20.0;
+    every_mode(&ContactStep::new(Wca::new(1.0, 0.1), damped, dt), 10);
+    every_mode(&ContactStep::new(Linear { stiffness: 5715.0 }, damped, dt), 11);
 }

@@ -32,6 +32,7 @@ fn tilted_world(rolling: RollingParams, v0: f64, radius: f64, slope: f64) -> Wor
             normal_damping: 0.5,
             friction: 0.5,
             tangential_stiffness: stiffness,
+            tangential_damping: 0.0,
             clamp_attractive: false,
             rolling,
         },

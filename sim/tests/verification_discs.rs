@@ -176,6 +176,67 @@ fn sliding_disc_ends_rolling_at_five_sevenths() {
     assert!((rolling / v - 1.0).abs() < 0.01, "v = {v}, −ω·a = {rolling}");
 }
 
+/// The same thrown disc with a tangential dashpot γ_t = 20, a quarter of
+/// the critical 2·sqrt(κ_t·m_t) of the spring's oscillation about rolling
+/// (m_t = (2/7)·m, the mass that slip moves): the oscillation the undamped
+/// spring keeps (v_x swings by ±3.3e-2 of v0 over the last time unit)
+/// dies out (below 1e-9 of v0: seen none), the disc ends rolling at
+/// (5/7)·v0 all the same (1 %), and the budget closes with the dashpot's
+/// work in its own term (to 1e-3 of the energy dissipated; seen 2.9e-6).
+#[test]
+fn tangential_damping_ends_the_oscillation_about_rolling() {
+    let r = 0.3;
+    let m = disc_mass(r, DENSITY);
+    let rest = m * 9.81 / 5714.644;
+    let run = |damping: f64| {
+        let mut s = settings(linear(), 0.5, 0.5, 1e-4);
+        s.gravity = [0.0, -9.81];
+        s.contact.tangential_damping = damping;
+        let mut w = world(&[disc(0.0, r - rest, r, 2.0, 0.0)], vec![Wall::floor()], s);
+        w.set_work_tracking(true);
+        let budget = |w: &sim::World| {
+            w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy() + w.dissipated.total()
+        };
+        let e0 = budget(&w);
+        let mut closure = 0.0f64;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for n in 0..40_000 {
+            w.step().unwrap();
+            closure = closure.max((budget(&w) - e0).abs());
+            if n >= 30_000 {
+                lo = lo.min(w.grains.vx[0]);
+                hi = hi.max(w.grains.vx[0]);
+            }
+        }
+        (hi - lo, 0.5 * (hi + lo), closure, w.dissipated)
+    };
+    let (swing_free, _, _, _) = run(0.0);
+    let (swing, v, closure, d) = run(20.0);
+    eprintln!(
+        "v_x swings by ±{:.3e} of v0 undamped, ±{:.3e} damped; final speed {v:.6} ((5/7)·v0 = {:.6}); closure \
+         {closure:.3e} of {:.4e} dissipated, the dashpot's {:.4e}",
+        swing_free / 4.0,
+        swing / 4.0,
+        2.0 * 5.0 / 7.0,
+        d.total(),
+        d.tangential_damping
+    );
+    assert!(
+        swing_free > 1e-4 * 2.0,
+        "the undamped spring keeps oscillating ({swing_free})"
+    );
+    assert!(swing < 1e-9 * 2.0, "the damped one does not ({swing})");
+    assert!((v / (2.0 * 5.0 / 7.0) - 1.0).abs() < 0.01, "final speed {v}");
+    assert!(d.tangential_damping > 0.0 && d.tangential_damping < d.friction);
+    measured(
+        "tangential_damping_ends_the_oscillation_about_rolling",
+        "budget closure (of the energy dissipated)",
+        closure / d.total(),
+        1e-3,
+    );
+    assert!(closure < 1e-3 * d.total(), "closure {closure} of {}", d.total());
+}
+
 /// On an incline of angle θ (gravity tilted), a disc rolls without slip for
 /// tan θ ≤ (7/2)·μ with acceleration (5/7)·g·sin θ (1 %), and slips above,
 /// accelerating at g·(sin θ − μ·cos θ).

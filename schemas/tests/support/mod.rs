@@ -61,6 +61,7 @@ pub fn frame(st: &StaticData, k: usize, contacts: bool) -> Frame {
             dissipated_drag: 0.4 * k as f64,
             dissipated_wall_removal: 0.0,
             dissipated_rolling: 0.05 * k as f64,
+            dissipated_tangential_damping: 0.025 * k as f64,
             contacts: nc as u64,
         },
         contacts: contacts.then(|| Contacts {

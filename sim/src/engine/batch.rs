@@ -89,11 +89,14 @@ pub struct LaneForces {
     pub friction_lane: [f64; BATCH],
     /// With ROLLING and WORK: the rolling torque's work over the step.
     pub rolling_lane: [f64; BATCH],
+    /// With tangential damping and WORK: the dashpot's work over the step.
+    pub tangential_damping_lane: [f64; BATCH],
     /// Lane l holds the work of lanes l, l + 8, l + 16, … of every batch
     /// so far: eight sums, one vector register's worth.
     pub damping_work: [f64; WORK_LANES],
     pub friction_work: [f64; WORK_LANES],
     pub rolling_work: [f64; WORK_LANES],
+    pub tangential_damping_work: [f64; WORK_LANES],
 }
 
 /// Sums of the dissipated work per batch (see [`LaneForces::damping_work`]).
@@ -128,9 +131,11 @@ impl Default for LaneForces {
             damping_lane: [0.0; BATCH],
             friction_lane: [0.0; BATCH],
             rolling_lane: [0.0; BATCH],
+            tangential_damping_lane: [0.0; BATCH],
             damping_work: [0.0; WORK_LANES],
             friction_work: [0.0; WORK_LANES],
             rolling_work: [0.0; WORK_LANES],
+            tangential_damping_work: [0.0; WORK_LANES],
         }
     }
 }
@@ -301,8 +306,24 @@ impl Lanes {
 /// applies to the sum. Every lane is computed, the unused lanes of a
 /// partial batch on the no-contact pair [`Lanes::gather`] leaves there
 /// (zero force, zero work): a loop of fixed length is vectorized whole.
+/// Whether the tangential spring has a dashpot is chosen here, once a
+/// batch, so that the loop has no branch and the undamped one pays nothing.
 #[inline(always)]
 pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
+    step: &ContactStep<L>,
+    lanes: &mut Lanes,
+    out: &mut LaneForces,
+) {
+    if FRICTION && step.damped() {
+        compute_with::<L, FRICTION, true, ROLLING, WORK>(step, lanes, out)
+    } else {
+        compute_with::<L, FRICTION, false, ROLLING, WORK>(step, lanes, out)
+    }
+}
+
+/// [`compute`] with the tangential dashpot (DAMPED) or without.
+#[inline(always)]
+fn compute_with<L: ElasticLaw, const FRICTION: bool, const DAMPED: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
@@ -321,7 +342,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
         let ai = ri - 0.5 * overlap;
         let aj = rj - 0.5 * overlap;
         let (dvx, dvy) = (lanes.dvx[k], lanes.dvy[k]);
-        let r = step.resolve::<FRICTION, ROLLING, WORK>(Approach {
+        let r = step.resolve_with::<FRICTION, DAMPED, ROLLING, WORK>(Approach {
             touching: contact,
             overlap,
             approach_rate: -(dvx * nx + dvy * ny),
@@ -336,6 +357,9 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
             lanes.xi[k] = r.spring;
             if WORK {
                 out.friction_lane[k] = r.friction_work;
+                if DAMPED {
+                    out.tangential_damping_lane[k] = r.tangential_damping_work;
+                }
             }
         }
         if WORK {
@@ -359,6 +383,7 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
         let mut damping = [0.0; WORK_LANES];
         let mut friction = [0.0; WORK_LANES];
         let mut rolling = [0.0; WORK_LANES];
+        let mut dashpot = [0.0; WORK_LANES];
         for v in 0..BATCH / WORK_LANES {
             for l in 0..WORK_LANES {
                 damping[l] += out.damping_lane[v * WORK_LANES + l];
@@ -368,6 +393,9 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
                 if ROLLING {
                     rolling[l] += out.rolling_lane[v * WORK_LANES + l];
                 }
+                if DAMPED {
+                    dashpot[l] += out.tangential_damping_lane[v * WORK_LANES + l];
+                }
             }
         }
         for l in 0..WORK_LANES {
@@ -375,6 +403,9 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
             out.friction_work[l] += friction[l];
             if ROLLING {
                 out.rolling_work[l] += rolling[l];
+            }
+            if DAMPED {
+                out.tangential_damping_work[l] += dashpot[l];
             }
         }
     }
@@ -414,6 +445,7 @@ where
         forces.damping_work = [0.0; WORK_LANES];
         forces.friction_work = [0.0; WORK_LANES];
         forces.rolling_work = [0.0; WORK_LANES];
+        forces.tangential_damping_work = [0.0; WORK_LANES];
     }
     let mut exceeded = [false; BATCH];
     let PairSprings {
@@ -458,6 +490,11 @@ where
         if ROLLING {
             for r in &forces.rolling_work {
                 totals.work.rolling += r;
+            }
+        }
+        if FRICTION && step.damped() {
+            for d in &forces.tangential_damping_work {
+                totals.work.tangential_damping += d;
             }
         }
     }

@@ -370,6 +370,9 @@ pub fn wall_force<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, cons
     if WORK {
         totals.work.normal_damping += f.damping_power * step.dt;
         totals.work.friction += step.friction_energy(f.friction_work);
+        if FRICTION && step.damped() {
+            totals.work.tangential_damping += f.tangential_damping_work;
+        }
         if ROLLING {
             totals.work.rolling += f.rolling_work;
         }

@@ -59,12 +59,12 @@ struct Rolling {
 }
 
 /// One contact resolved at the current state without advancing its springs:
-/// (F_n, F_t, sliding, M_r), the rolling torque zero without rolling
-/// resistance.
+/// (F_n, F_t, sliding, M_r) for overlap δ, rate δ̇ and tangential velocity
+/// v_t (which the tangential dashpot reads), the rolling torque zero
+/// without rolling resistance.
 fn evaluate(
     (law, contact): (&Law, &ContactParams),
-    overlap: f64,
-    approach_rate: f64,
+    (overlap, approach_rate, tangential_velocity): (f64, f64, f64),
     spring: f64,
     rolling: Rolling,
 ) -> (f64, f64, u8, f64) {
@@ -72,7 +72,7 @@ fn evaluate(
         touching: true,
         overlap,
         approach_rate,
-        tangential_velocity: 0.0,
+        tangential_velocity,
         spring,
         rolling_rate: rolling.rate,
         rolling_radius: rolling.radius,
@@ -86,7 +86,7 @@ fn evaluate(
         step.resolve::<true, false, false>(a)
     };
     let cap = contact.friction * f.normal.abs();
-    let sliding = contact.friction > 0.0 && contact.tangential_stiffness * spring.abs() >= cap * (1.0 - SLIDING_MARGIN);
+    let sliding = contact.friction > 0.0 && f.tangential.abs() >= cap * (1.0 - SLIDING_MARGIN);
     (f.normal, f.tangential, u8::from(sliding), f.rolling_torque)
 }
 
@@ -161,14 +161,17 @@ fn records_into(
             continue;
         }
         let (nx, ny) = (dx / dist, dy / dist);
-        let approach = -((v[2 * i] - v[2 * j]) * nx + (v[2 * i + 1] - v[2 * j + 1]) * ny);
+        let (dvx, dvy) = (v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
+        let approach = -(dvx * nx + dvy * ny);
+        let (ai, aj) = (r[i] - 0.5 * overlap, r[j] - 0.5 * overlap);
+        let slip = dvy * nx - dvx * ny - (ai * spin(i) + aj * spin(j));
         let roll = Rolling {
             rate: spin(i) - spin(j),
             radius: rolling_radius(r[i], r[j]),
             inertia: rolling_inertia(r[i], r[j], inertia),
             spring: sources.rolls.get(k).copied().unwrap_or(0.0),
         };
-        let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, roll);
+        let (fnorm, ftan, sliding, torque) = evaluate((law, contact), (overlap, approach, slip), spring, roll);
         c.pair.push([i as u32, j as u32]);
         c.normal_force.push(fnorm);
         c.tangential_force.push(ftan);
@@ -189,7 +192,9 @@ fn records_into(
             if overlap <= 0.0 {
                 continue;
             }
-            let approach = -(v[2 * i] * wall.normal[0] + v[2 * i + 1] * wall.normal[1]);
+            let [nx, ny] = wall.normal;
+            let approach = -(v[2 * i] * nx + v[2 * i + 1] * ny);
+            let slip = v[2 * i + 1] * nx - v[2 * i] * ny - (r[i] - 0.5 * overlap) * spin(i);
             let spring = sources.wall_springs[i][k];
             let roll = Rolling {
                 rate: spin(i),
@@ -197,7 +202,7 @@ fn records_into(
                 inertia: wall_rolling_inertia(r[i], inertia),
                 spring: sources.wall_rolls.get(i).map_or(0.0, |s| s[k]),
             };
-            let (fnorm, ftan, sliding, torque) = evaluate((law, contact), overlap, approach, spring, roll);
+            let (fnorm, ftan, sliding, torque) = evaluate((law, contact), (overlap, approach, slip), spring, roll);
             w.disc.push(i as u32);
             w.wall.push(k as u8);
             w.normal_force.push(fnorm);
@@ -388,6 +393,7 @@ impl World {
             friction: o.dissipated_friction,
             drag: o.dissipated_drag,
             rolling: o.dissipated_rolling,
+            tangential_damping: o.dissipated_tangential_damping,
             wall_removal: o.dissipated_wall_removal,
         };
         self.last = self.measure_kinetic();
@@ -507,6 +513,7 @@ fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
         dissipated_friction: d.friction,
         dissipated_drag: d.drag,
         dissipated_rolling: d.rolling,
+        dissipated_tangential_damping: d.tangential_damping,
         dissipated_wall_removal: d.wall_removal,
         contacts: 0,
     };

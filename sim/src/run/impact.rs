@@ -61,6 +61,7 @@ pub fn pair_impact(law: Law, (r1, r2): (f64, f64), density: f64, v0: f64, dt: f6
         normal_damping: 0.0,
         friction: 0.0,
         tangential_stiffness: 1.0,
+        tangential_damping: 0.0,
         clamp_attractive: false,
         rolling: Default::default(),
     };
@@ -183,6 +184,7 @@ impl Impact {
             normal_damping: self.damping,
             friction: self.friction,
             tangential_stiffness: self.stiffness,
+            tangential_damping: 0.0,
             clamp_attractive: false,
             rolling: Default::default(),
         };

@@ -129,15 +129,18 @@ pub struct DissipatedEnergy {
     pub friction: f64,
     /// By the drag of the medium, α and α_r.
     pub drag: f64,
-    /// By the rolling resistance, −Σ M_r·ω_r·dt.
+    /// By the rolling resistance, −Σ M_r·ω_r·dt (less the change of the
+    /// rolling springs' energy, EPSD).
     pub rolling: f64,
+    /// By the tangential dashpot while contacts stick, Σ γ_t·v_t²·dt.
+    pub tangential_damping: f64,
     /// Elastic energy of the wall contacts when their walls were removed.
     pub wall_removal: f64,
 }
 
 impl DissipatedEnergy {
     pub fn total(&self) -> f64 {
-        self.normal_damping + self.friction + self.drag + self.rolling + self.wall_removal
+        self.normal_damping + self.friction + self.drag + self.rolling + self.wall_removal + self.tangential_damping
     }
 }
 
@@ -493,6 +496,7 @@ impl World {
             d.normal_damping += totals.check.work.normal_damping;
             d.friction += totals.check.work.friction;
             d.rolling += totals.check.work.rolling;
+            d.tangential_damping += totals.check.work.tangential_damping;
             d.drag += drag_work;
         }
         let t3 = Instant::now();

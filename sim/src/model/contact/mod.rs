@@ -12,6 +12,7 @@
 //! and one step in [`ContactStep::resolve`], with its inputs in
 //! [`Approach`] and its outputs in [`Response`].
 
+pub mod capped;
 pub mod damping;
 pub mod law;
 pub mod rolling;
@@ -29,6 +30,9 @@ pub struct ContactParams {
     pub friction: f64,
     /// κ_t, force per unit tangential displacement.
     pub tangential_stiffness: f64,
+    /// γ_t, force per unit tangential speed: the dashpot beside the
+    /// tangential spring (zero in the study's model: [`tangential`]).
+    pub tangential_damping: f64,
     /// Clamp F_n at zero instead of letting damping make it attractive.
     pub clamp_attractive: bool,
     /// Rolling resistance ([`rolling`]); none in the study's model.
@@ -43,8 +47,11 @@ pub struct Dissipation {
     /// Work lost to friction while sliding, −F_t·v_t·dt − Δ(½·κ_t·ξ²), plus
     /// the spring energy of contacts that open.
     pub friction: f64,
-    /// Work of the rolling torques, −Σ M_r·ω_r·dt.
+    /// Work of the rolling torques, −Σ M_r·ω_r·dt (less the change of the
+    /// rolling springs' energy, EPSD).
     pub rolling: f64,
+    /// Work of the tangential dashpot while a contact sticks, Σ γ_t·v_t²·dt.
+    pub tangential_damping: f64,
 }
 
 impl Dissipation {
@@ -54,6 +61,7 @@ impl Dissipation {
             normal_damping: self.normal_damping + o.normal_damping,
             friction: self.friction + o.friction,
             rolling: self.rolling + o.rolling,
+            tangential_damping: self.tangential_damping + o.tangential_damping,
         }
     }
 }
@@ -123,6 +131,9 @@ pub struct Response {
     /// With WORK and FRICTION: the friction work in units of ½κ_t
     /// ([`tangential::dissipated`]).
     pub friction_work: f64,
+    /// With WORK, FRICTION and tangential damping: the dashpot's work over
+    /// the step while the contact sticks, γ_t·v_t²·dt (energy).
+    pub tangential_damping_work: f64,
     /// With ROLLING: M_r, the rolling torque on the first body (−M_r on
     /// the second) (torque).
     pub rolling_torque: f64,
@@ -144,14 +155,35 @@ impl<L: ElasticLaw> ContactStep<L> {
         ContactStep { law, params, dt }
     }
 
-    /// One contact through every sub-model: F_n = f_el(δ) + β_n·δ̇ (clamped
-    /// when asked), then the tangential spring under F_n, then the rolling
-    /// torque under F_n. FRICTION off: no tangential force, the spring
-    /// untouched; ROLLING off: no rolling torque, nothing computed for it.
-    /// Branch-free: with it the pair pass computes 64 contacts in vector
-    /// lanes, and every caller gets the same bits for the same contact.
+    /// Whether the tangential spring has a dashpot (γ_t > 0).
+    #[inline(always)]
+    pub fn damped(&self) -> bool {
+        self.params.tangential_damping != 0.0
+    }
+
+    /// [`Self::resolve_with`] for one contact, the tangential dashpot as the
+    /// constants have it (the pair pass makes that choice once a batch).
     #[inline(always)]
     pub fn resolve<const FRICTION: bool, const ROLLING: bool, const WORK: bool>(&self, a: Approach) -> Response {
+        if FRICTION && self.damped() {
+            self.resolve_with::<FRICTION, true, ROLLING, WORK>(a)
+        } else {
+            self.resolve_with::<FRICTION, false, ROLLING, WORK>(a)
+        }
+    }
+
+    /// One contact through every sub-model: F_n = f_el(δ) + β_n·δ̇ (clamped
+    /// when asked), then the tangential spring under F_n (with DAMPED its
+    /// dashpot γ_t too), then the rolling torque under F_n. FRICTION off: no
+    /// tangential force, the spring untouched; ROLLING off: no rolling
+    /// torque, nothing computed for it. Branch-free: with it the pair pass
+    /// computes 64 contacts in vector lanes, and every caller gets the same
+    /// bits for the same contact.
+    #[inline(always)]
+    pub fn resolve_with<const FRICTION: bool, const DAMPED: bool, const ROLLING: bool, const WORK: bool>(
+        &self,
+        a: Approach,
+    ) -> Response {
         let p = &self.params;
         // f_el(0) is not exactly zero for every law (wca); the laws see δ ≥ 0 only.
         let elastic = if a.touching { self.law.force(a.overlap) } else { 0.0 };
@@ -165,7 +197,7 @@ impl<L: ElasticLaw> ContactStep<L> {
         if WORK {
             r.damping_power = damping::power(normal, elastic, approach_rate);
         }
-        if FRICTION {
+        if FRICTION && !DAMPED {
             let slip = a.tangential_velocity * self.dt;
             let s = tangential::advance(a.spring, slip, normal, p.friction, p.tangential_stiffness, a.touching);
             if WORK {
@@ -174,6 +206,29 @@ impl<L: ElasticLaw> ContactStep<L> {
             r.tangential = s.force;
             r.spring = s.spring;
             r.sliding = s.sliding;
+        }
+        if FRICTION && DAMPED {
+            let (stiffness, damping, rate) = (p.tangential_stiffness, p.tangential_damping, a.tangential_velocity);
+            let slip = rate * self.dt;
+            let s = capped::capped_spring(
+                a.spring,
+                slip,
+                rate,
+                p.friction * normal.abs(),
+                stiffness,
+                damping,
+                a.touching,
+            );
+            if WORK {
+                let e = capped::capped_dissipated(a.spring, &s, slip, rate, stiffness, damping, a.touching);
+                // Sticking, the dashpot dissipates; sliding or opening, the slider.
+                let sticking = a.touching & !s.capped;
+                r.tangential_damping_work = if sticking { e } else { 0.0 };
+                r.friction_work = if sticking { 0.0 } else { e / (0.5 * stiffness) };
+            }
+            r.tangential = s.force;
+            r.spring = s.spring;
+            r.sliding = s.capped;
         }
         if ROLLING {
             self.roll::<WORK>(&a, normal, &mut r);
@@ -223,13 +278,19 @@ impl<L: ElasticLaw> ContactStep<L> {
         }
     }
 
-    /// [`Self::resolve`] on `W` contacts at once (a scalar is width 1).
+    /// [`Self::resolve_with`] on `W` contacts at once (a scalar is width 1).
     #[inline(always)]
-    pub fn resolve_lanes<const W: usize, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
+    pub fn resolve_lanes<
+        const W: usize,
+        const FRICTION: bool,
+        const DAMPED: bool,
+        const ROLLING: bool,
+        const WORK: bool,
+    >(
         &self,
         a: &[Approach; W],
     ) -> [Response; W] {
-        std::array::from_fn(|k| self.resolve::<FRICTION, ROLLING, WORK>(a[k]))
+        std::array::from_fn(|k| self.resolve_with::<FRICTION, DAMPED, ROLLING, WORK>(a[k]))
     }
 
     /// The friction work of [`Response::friction_work`] in energy units.
@@ -249,6 +310,7 @@ mod tests {
             normal_damping: 0.5,
             friction: mu,
             tangential_stiffness: 100.0,
+            tangential_damping: 0.0,
             clamp_attractive: false,
             rolling: RollingParams::default(),
         };

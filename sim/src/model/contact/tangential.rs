@@ -2,6 +2,13 @@
 //! (length) accumulates the slip v_t·dt, F_t = −κ_t·ξ, and where
 //! |F_t| > μ·|F_n| the contact slides: F_t = −μ·|F_n|·sign ξ and ξ is cut
 //! back to μ·|F_n|/κ_t. A contact that opens forgets its spring.
+//!
+//! With tangential damping γ_t > 0 (not in the study's model) the spring
+//! has a dashpot beside it: F_t = −κ_t·ξ − γ_t·v_t under the same cap, ξ cut
+//! back so that spring and dashpot give the cap when sliding (as LAMMPS's
+//! `gran/hooke/history` does), so that a contact that stops sliding does
+//! not keep oscillating at μ·|F_n|. That is [`super::capped::capped_spring`]
+//! with these constants; at γ_t = 0 it is [`advance`] to the bit.
 
 /// The spring of one contact after a step.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -75,6 +75,9 @@ pub struct ContactSettings {
     pub stiffness_convention: StiffnessConvention,
     /// κ_t (force/length); κ_n when absent.
     pub tangential_stiffness: Option<f64>,
+    /// γ_t, the tangential dashpot (force per unit tangential speed); 0,
+    /// none, in the study's model.
+    pub tangential_damping: f64,
     /// k_h of the `hertz` law (force/length^(3/2)); κ_n/√σ when absent, so
     /// that it matches `linear` at δ = σ.
     pub hertz_stiffness: Option<f64>,
@@ -145,6 +148,7 @@ impl Default for ContactSettings {
             normal_stiffness: None,
             stiffness_convention: StiffnessConvention::Curvature,
             tangential_stiffness: None,
+            tangential_damping: 0.0,
             hertz_stiffness: None,
             clamp_attractive: false,
             rolling: RollingSettings::default(),
@@ -178,6 +182,7 @@ impl ContactSettings {
             normal_damping: self.normal_damping,
             friction: self.friction,
             tangential_stiffness: self.tangential_stiffness.unwrap_or_else(|| self.normal_stiffness()),
+            tangential_damping: self.tangential_damping,
             clamp_attractive: self.clamp_attractive,
             rolling: self.rolling.params(self.normal_stiffness()),
         }

@@ -20,6 +20,7 @@ impl Scene {
             ("contact.sigma", c.sigma, Range::Positive),
             ("contact.normal_damping", c.normal_damping, Range::NonNegative),
             ("contact.friction", c.friction, Range::NonNegative),
+            ("contact.tangential_damping", c.tangential_damping, Range::NonNegative),
             ("contact.rolling.friction", c.rolling.friction, Range::NonNegative),
             ("column.half_width", self.column.half_width, Range::Positive),
             ("integration.skin", self.integration.skin, Range::Positive),
