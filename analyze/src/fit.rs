@@ -268,6 +268,9 @@ pub struct Point {
     pub friction: f64,
     /// Contact law of the run.
     pub law: LawKind,
+    /// μ_r of the run's rolling resistance (0 without) and α of its collapse.
+    pub rolling_friction: f64,
+    pub drag: f64,
     /// R0 (L): runs of one sweep point (seeds) share it.
     pub half_width: f64,
     pub aspect_ratio: f64,
@@ -332,6 +335,8 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
     };
     let (nl, a, y) = (find("N_l")?, find("a")?, find(runout.column())?);
     let (mu, r0, law) = (find("mu")?, find("R0")?, find("law")?);
+    // Tables written before these columns: no rolling resistance, MODEL.md's α = 1.
+    let (mu_r, drag) = (find("mu_r").ok(), find("drag").ok());
     lines
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
@@ -347,6 +352,8 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
             Ok(Point {
                 discs_per_grain: get(nl)? as u32,
                 friction: get(mu)?,
+                rolling_friction: mu_r.map_or(Ok(0.0), get)?,
+                drag: drag.map_or(Ok(DEFAULT_DRAG), get)?,
                 law: LawKind::from_name(name)
                     .ok_or(format!("row {}: law {name:?} is none of wca, linear, hertz", k + 1))?,
                 half_width: get(r0)?,
@@ -357,25 +364,44 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
         .collect()
 }
 
-/// A group of runs fitted together: one grain shape N_l and one μ.
+/// α of MODEL.md §1, taken for tables without a drag column.
+pub const DEFAULT_DRAG: f64 = 1.0;
+
+/// A group of runs fitted together: one grain shape N_l, one μ, one law,
+/// one rolling resistance μ_r and one collapse drag α.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Group {
     pub discs_per_grain: u32,
     pub friction: f64,
     pub law: LawKind,
+    pub rolling_friction: f64,
+    pub drag: f64,
 }
 
 impl Group {
+    /// "N_l = 1, μ = 0.5, wca", with μ_r when there is rolling resistance
+    /// and α when it is not MODEL.md's.
     pub fn label(&self) -> String {
-        format!(
+        let mut label = format!(
             "N_l = {}, μ = {}, {}",
             self.discs_per_grain,
             self.friction,
             self.law.name()
-        )
+        );
+        if self.rolling_friction != 0.0 {
+            label += &format!(", μ_r = {}", self.rolling_friction);
+        }
+        if self.drag != DEFAULT_DRAG {
+            label += &format!(", α = {}", self.drag);
+        }
+        label
     }
     pub fn holds(&self, p: &Point) -> bool {
-        p.discs_per_grain == self.discs_per_grain && p.friction == self.friction && p.law == self.law
+        p.discs_per_grain == self.discs_per_grain
+            && p.friction == self.friction
+            && p.law == self.law
+            && p.rolling_friction == self.rolling_friction
+            && p.drag == self.drag
     }
 }
 
@@ -387,6 +413,8 @@ pub fn groups(points: &[Point]) -> Vec<Group> {
             discs_per_grain: p.discs_per_grain,
             friction: p.friction,
             law: p.law,
+            rolling_friction: p.rolling_friction,
+            drag: p.drag,
         })
         .collect();
     g.sort_by(|a, b| {
@@ -394,6 +422,8 @@ pub fn groups(points: &[Point]) -> Vec<Group> {
             .cmp(&b.discs_per_grain)
             .then(a.friction.total_cmp(&b.friction))
             .then((a.law as u8).cmp(&(b.law as u8)))
+            .then(b.drag.total_cmp(&a.drag))
+            .then(a.rolling_friction.total_cmp(&b.rolling_friction))
     });
     g.dedup();
     g
@@ -476,12 +506,45 @@ mod table_tests {
 mod seed_tests {
     use super::*;
 
+    /// Runs that differ in rolling resistance or in the collapse's drag are
+    /// fitted apart, and the label says how they differ; a table without
+    /// those columns reads as none and MODEL.md's α.
+    #[test]
+    fn rolling_resistance_and_drag_make_their_own_groups() {
+        let p = |mu_r: f64, drag: f64| Point {
+            discs_per_grain: 1,
+            friction: 0.5,
+            law: LawKind::Wca,
+            rolling_friction: mu_r,
+            drag,
+            half_width: 10.0,
+            aspect_ratio: 1.0,
+            runout: 2.0,
+        };
+        let g = groups(&[p(0.0, 1.0), p(0.1, 1.0), p(0.1, 0.0), p(0.0, 1.0)]);
+        let labels: Vec<String> = g.iter().map(Group::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "N_l = 1, μ = 0.5, wca",
+                "N_l = 1, μ = 0.5, wca, μ_r = 0.1",
+                "N_l = 1, μ = 0.5, wca, μ_r = 0.1, α = 0"
+            ]
+        );
+        assert!(g[1].holds(&p(0.1, 1.0)) && !g[1].holds(&p(0.1, 0.0)) && !g[0].holds(&p(0.1, 1.0)));
+        let old = "N_l,mu,law,R0,a,(R_inf-R0)/R0\n1,0.5,wca,10,1.0,2.0\n";
+        let read = points_from_csv(old, Runout::Excess).unwrap();
+        assert_eq!((read[0].rolling_friction, read[0].drag), (0.0, DEFAULT_DRAG));
+    }
+
     #[test]
     fn seeds_of_one_point_give_mean_and_spread() {
         let p = |r0: f64, a: f64, y: f64| Point {
             discs_per_grain: 1,
             friction: 0.5,
             law: LawKind::Wca,
+            rolling_friction: 0.0,
+            drag: DEFAULT_DRAG,
             half_width: r0,
             aspect_ratio: a,
             runout: y,
@@ -524,6 +587,8 @@ pub fn fit_groups(
         ("N_l", ""),
         ("mu", ""),
         ("law", ""),
+        ("mu_r", ""),
+        ("drag", "M T-1"),
         ("runout", ""),
         ("regime", ""),
         ("a_from", ""),
@@ -568,6 +633,8 @@ pub fn fit_groups(
                 Cell::Integer(g.discs_per_grain as i64),
                 Cell::Number(g.friction),
                 Cell::Text(g.law.name().into()),
+                Cell::Number(g.rolling_friction),
+                Cell::Number(g.drag),
                 Cell::Text(runout.column().into()),
                 Cell::Text(regime.into()),
                 Cell::Number(from),
@@ -615,6 +682,8 @@ impl Runout {
             discs_per_grain: s.discs_per_grain,
             friction: s.friction,
             law: s.law,
+            rolling_friction: s.rolling_friction,
+            drag: s.collapse_drag,
             half_width: r0,
             aspect_ratio: s.aspect_ratio,
             runout: match self {

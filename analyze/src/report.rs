@@ -5,7 +5,6 @@
 //! 2D laws beside them, and the figures; written as Markdown with PNG and
 //! SVG figures and CSV tables.
 
-use sim::model::contact::law::LawKind;
 use std::path::{Path, PathBuf};
 
 use schemas::{Recording, Status};
@@ -223,6 +222,9 @@ fn runs_table(rows: &[RunRow]) -> Table {
         ("N_l", ""),
         ("mu", ""),
         ("law", ""),
+        ("rolling", ""),
+        ("mu_r", ""),
+        ("drag", "M T-1"),
         ("seed", ""),
         ("R0", "L"),
         ("H0", "L"),
@@ -240,6 +242,7 @@ fn runs_table(rows: &[RunRow]) -> Table {
         ("detached", ""),
         ("S_final", ""),
         ("energy_closure", ""),
+        ("wall_time", "s"),
         ("engine", ""),
         ("vector_path", ""),
         ("threads", ""),
@@ -254,6 +257,9 @@ fn runs_table(rows: &[RunRow]) -> Table {
             Cell::Integer(s.discs_per_grain as i64),
             Cell::Number(s.friction),
             Cell::Text(s.law.name().into()),
+            Cell::Text(s.rolling_model.clone()),
+            Cell::Number(s.rolling_friction),
+            Cell::Number(s.collapse_drag),
             Cell::Integer(r.seed as i64),
             Cell::Number(r0),
             Cell::Number(s.initial_height),
@@ -271,6 +277,7 @@ fn runs_table(rows: &[RunRow]) -> Table {
             Cell::Number(r.detached),
             Cell::Number(r.order.unwrap_or(f64::NAN)),
             Cell::Number(s.energy_closure),
+            Cell::Number(s.wall_seconds),
             Cell::Text(s.origin.engine()),
             Cell::Text(s.origin.vector_path.clone()),
             Cell::Integer(s.origin.threads as i64),
@@ -352,12 +359,15 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, sd)
 }
 
-/// The geometry of each (N_l, μ, law) group: R0, H0, a and packing, mean ± sd over seeds.
+/// The geometry of each group ([`fit::Group`]) and R0: H0, a and packing,
+/// mean ± sd over seeds.
 fn geometry_table(rows: &[RunRow]) -> Table {
     let mut t = Table::new(&[
         ("N_l", ""),
         ("mu", ""),
         ("law", ""),
+        ("mu_r", ""),
+        ("drag", "M T-1"),
         ("R0", "L"),
         ("seeds", ""),
         ("H0", "L"),
@@ -367,26 +377,25 @@ fn geometry_table(rows: &[RunRow]) -> Table {
         ("packing", ""),
         ("packing_sd", ""),
     ]);
-    let mut keys: Vec<(u32, f64, LawKind, f64)> = rows
+    let point = |r: &RunRow| Runout::Excess.point(&r.summary);
+    let mut keys: Vec<(fit::Group, f64)> = rows
         .iter()
         .map(|r| {
-            let s = &r.summary;
-            (s.discs_per_grain, s.friction, s.law, s.half_width)
+            let p = point(r);
+            let g = fit::groups(std::slice::from_ref(&p))[0];
+            (g, p.half_width)
         })
         .collect();
-    keys.sort_by(|a, b| {
-        a.0.cmp(&b.0)
-            .then(a.1.total_cmp(&b.1))
-            .then(a.2.name().cmp(b.2.name()))
-            .then(b.3.total_cmp(&a.3))
-    });
+    let order = fit::groups(&rows.iter().map(point).collect::<Vec<_>>());
+    let rank = |g: &fit::Group| order.iter().position(|o| o == g).unwrap_or(usize::MAX);
+    keys.sort_by(|a, b| rank(&a.0).cmp(&rank(&b.0)).then(b.1.total_cmp(&a.1)));
     keys.dedup();
-    for (nl, mu, law, r0) in keys {
+    for (g, r0) in keys {
         let same: Vec<&RunRow> = rows
             .iter()
             .filter(|r| {
-                let s = &r.summary;
-                s.discs_per_grain == nl && s.friction == mu && s.law == law && s.half_width == r0
+                let p = point(r);
+                g.holds(&p) && p.half_width == r0
             })
             .collect();
         let col = |f: fn(&RunRow) -> f64| mean_sd(&same.iter().map(|r| f(r)).collect::<Vec<_>>());
@@ -394,9 +403,11 @@ fn geometry_table(rows: &[RunRow]) -> Table {
         let (a, asd) = col(|r| r.summary.aspect_ratio);
         let (p, psd) = col(|r| r.packing);
         t.rows.push(vec![
-            Cell::Integer(nl as i64),
-            Cell::Number(mu),
-            Cell::Text(law.name().into()),
+            Cell::Integer(g.discs_per_grain as i64),
+            Cell::Number(g.friction),
+            Cell::Text(g.law.name().into()),
+            Cell::Number(g.rolling_friction),
+            Cell::Number(g.drag),
             Cell::Number(r0),
             Cell::Integer(same.len() as i64),
             Cell::Number(h),
@@ -522,7 +533,22 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     // Fits.
     let points: Vec<Point> = runs.iter().map(|r| Runout::Excess.point(&r.summary)).collect();
     let seeds: Vec<u64> = runs.iter().map(|r| r.seed).collect();
-    let groups = fit::groups(&points);
+    // Fitted: the groups of at least 3 runs over two R0 or more (a partial
+    // sweep may hold fewer); every group is drawn in the other figures.
+    let all_groups = fit::groups(&points);
+    let fittable = |g: &fit::Group| {
+        let mut r0: Vec<f64> = points.iter().filter(|p| g.holds(p)).map(|p| p.half_width).collect();
+        let runs = r0.len();
+        r0.sort_by(f64::total_cmp);
+        r0.dedup();
+        runs >= 3 && r0.len() >= 2
+    };
+    let (groups, unfitted): (Vec<fit::Group>, Vec<fit::Group>) = all_groups.iter().partition(|g| fittable(g));
+    let fit_points: Vec<Point> = points
+        .iter()
+        .filter(|p| groups.iter().any(|g| g.holds(p)))
+        .cloned()
+        .collect();
     let two_for = |g: fit::Group| {
         let (a, y) = fit::columns(&points, g);
         fit::two_regime(&a, &y).is_ok()
@@ -543,30 +569,29 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         }
     };
     let (fits, mut figure_groups) =
-        fit::fit_groups(&points, Runout::Excess, fit::TwoRegimes::WherePossible).map_err(|e| anyhow::anyhow!(e))?;
+        fit::fit_groups(&fit_points, Runout::Excess, fit::TwoRegimes::WherePossible).map_err(|e| anyhow::anyhow!(e))?;
     fits.write(&out.join("fits.csv"), false)?;
     md += &fits.markdown(4);
-    md += "\n| N_l | μ | law | p from the scatter between seeds | seeds |\n|---|---|---|---|---|\n";
+    if !unfitted.is_empty() {
+        md += "\nNot fitted (fewer than 3 runs, or a single R0): ";
+        let counted: Vec<String> = unfitted
+            .iter()
+            .map(|g| format!("{} ({} runs)", g.label(), points.iter().filter(|p| g.holds(p)).count()))
+            .collect();
+        md += &(counted.join("; ") + ".\n");
+    }
+    md += "\n| group | p from the scatter between seeds | seeds |\n|---|---|---|\n";
     for &g in &groups {
         match seed_scatter(&points, &seeds, g) {
             Some((m, se, n)) => {
                 md += &format!(
-                    "| {} | {} | {} | {} ± {} | {n} |\n",
-                    g.discs_per_grain,
-                    g.friction,
-                    g.law.name(),
+                    "| {} | {} ± {} | {n} |\n",
+                    g.label(),
                     significant(m, 4),
                     significant(se, 2)
                 )
             }
-            None => {
-                md += &format!(
-                    "| {} | {} | {} | – (fewer than 2 seeds of 3 runs) | – |\n",
-                    g.discs_per_grain,
-                    g.friction,
-                    g.law.name()
-                )
-            }
+            None => md += &format!("| {} | – (fewer than 2 seeds of 3 runs) | – |\n", g.label()),
         }
     }
 
@@ -575,7 +600,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
            2005; Staron & Hinch 2005) found (R∞−R0)/R0 ≈ λ1·a below a transition at a ≈ 2–3 and \
            ≈ λ2·a^(2/3) above it, with prefactors that depend on the material. Our prefactors with those exponents \
            fixed (λ1 from the runs with a < 2, λ2 from those with a > 3), and whether our exponents agree \
-           (within two standard errors of the fit):\n\n| N_l | μ | law | λ1 | λ2 | p below the break | p above | agreement |\n|---|---|---|---|---|---|---|---|\n";
+           (within two standard errors of the fit):\n\n| group | λ1 | λ2 | p below the break | p above | agreement |\n|---|---|---|---|---|---|\n";
     for (k, &g) in groups.iter().enumerate() {
         let (a, y) = fit::columns(&points, g);
         let (l1, l2) = published_prefactors(&a, &y);
@@ -618,10 +643,8 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
             ),
         };
         md += &format!(
-            "| {} | {} | {} | {} | {} | {below} | {above} | {verdict} |\n",
-            g.discs_per_grain,
-            g.friction,
-            g.law.name(),
+            "| {} | {} | {} | {below} | {above} | {verdict} |\n",
+            g.label(),
             shown(l1),
             shown(l2)
         );
@@ -648,7 +671,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
 
     // Final height and the other measures against a.
     let by_group = |f: &dyn Fn(&RunRow) -> f64| -> Vec<Series> {
-        groups
+        all_groups
             .iter()
             .map(|g| Series {
                 name: g.label(),
@@ -679,7 +702,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
            the largest a of each grain shape (first seed).\n\n";
     let mut profiles = Vec::new();
     let first_seed = seeds.iter().copied().min().unwrap_or(0);
-    for g in &groups {
+    for g in &all_groups {
         let mut members: Vec<&RunRow> = runs
             .iter()
             .zip(&points)

@@ -7,6 +7,7 @@ use schemas::{ReadError, Recording, Status};
 
 use crate::energy;
 use crate::table::{Cell, Table};
+use sim::run::scene::RollingKind;
 
 /// How the robust front is found: discs are binned by centre on bins of
 /// width `bin` from x = 0 outward; the deposit ends where `gap` or more of
@@ -41,6 +42,11 @@ pub struct Summary {
     /// Contact law and μ of the recorded scene.
     pub law: sim::model::contact::law::LawKind,
     pub friction: f64,
+    /// μ_r of the rolling resistance (0 without) and its model's name.
+    pub rolling_friction: f64,
+    pub rolling_model: String,
+    /// α of the collapse (force per unit speed): `collapse.drag`, else `material.drag`.
+    pub collapse_drag: f64,
     pub half_width: f64,
     pub initial_height: f64,
     pub aspect_ratio: f64,
@@ -66,6 +72,9 @@ pub struct Summary {
     pub origin: schemas::Origin,
     /// When the run started (RFC 3339, UTC).
     pub created: String,
+    /// Wall-clock time of the whole run, preparation included (s; NaN
+    /// when the file does not say).
+    pub wall_seconds: f64,
 }
 
 /// The outer edge of the deposit on one side (`sign` = +1 right, −1 left):
@@ -156,6 +165,13 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
         discs_per_grain: rec.statics.discs_per_grain,
         law: scene.contact.law,
         friction: scene.contact.friction,
+        rolling_friction: if scene.contact.rolling.model == RollingKind::None {
+            0.0
+        } else {
+            scene.contact.rolling.friction
+        },
+        rolling_model: format!("{:?}", scene.contact.rolling.model).to_lowercase(),
+        collapse_drag: scene.collapse.drag.unwrap_or(scene.material.drag),
         half_width: r0,
         initial_height: h0,
         aspect_ratio: h0 / r0,
@@ -174,6 +190,7 @@ pub fn summarize_at(rec: &Recording, opts: FrontOptions, at: Option<f64>) -> any
         energy_closure: energy::closure(&obs).relative,
         origin: rec.provenance.origin.clone(),
         created: rec.provenance.created.clone(),
+        wall_seconds: rec.summary.wall_seconds.unwrap_or(f64::NAN),
     })
 }
 
@@ -186,6 +203,9 @@ pub fn table(summaries: &[Summary]) -> Table {
         ("N_l", ""),
         ("law", ""),
         ("mu", ""),
+        ("rolling", ""),
+        ("mu_r", ""),
+        ("drag", "M T-1"),
         ("R0", "L"),
         ("H0", "L"),
         ("a", ""),
@@ -204,6 +224,7 @@ pub fn table(summaries: &[Summary]) -> Table {
         ("collapse_stop", ""),
         ("energy_closure", ""),
         ("time", "T"),
+        ("wall_time", "s"),
         ("engine", ""),
     ]);
     for s in summaries {
@@ -215,6 +236,9 @@ pub fn table(summaries: &[Summary]) -> Table {
             Cell::Integer(s.discs_per_grain as i64),
             Cell::Text(s.law.name().into()),
             Cell::Number(s.friction),
+            Cell::Text(s.rolling_model.clone()),
+            Cell::Number(s.rolling_friction),
+            Cell::Number(s.collapse_drag),
             Cell::Number(s.half_width),
             Cell::Number(s.initial_height),
             Cell::Number(s.aspect_ratio),
@@ -233,6 +257,7 @@ pub fn table(summaries: &[Summary]) -> Table {
             Cell::Text(s.collapse_stop.clone()),
             Cell::Number(s.energy_closure),
             Cell::Number(s.time),
+            Cell::Number(s.wall_seconds),
             Cell::Text(s.origin.engine()),
         ]);
     }

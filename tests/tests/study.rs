@@ -140,6 +140,25 @@ fn a_miniature_sweep_is_recorded_and_reported() {
             .iter()
             .all(|s| t[a - 1] > s[a - 1] && t[excess - 1] > s[excess - 1])
     }));
+    // A partial sweep (the two seeds of one R0) is reported all the same:
+    // its group measured and drawn, but not fitted, and the report says so.
+    let partial = dir.join("partial");
+    std::fs::create_dir_all(&partial).unwrap();
+    for k in 0..2 {
+        let name = format!("run-{k:04}.h5");
+        std::fs::copy(dir.join(&name), partial.join(&name)).unwrap();
+    }
+    let out = Command::new(binary("analyze"))
+        .arg("report")
+        .arg(&partial)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let md = std::fs::read_to_string(partial.join("report/report.md")).unwrap();
+    assert!(
+        md.contains("Not fitted (fewer than 3 runs, or a single R0): N_l = 1, μ = 0.5, wca (2 runs)"),
+        "{md}"
+    );
     std::fs::remove_dir_all(dir).ok();
 }
 
