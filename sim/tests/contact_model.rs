@@ -88,14 +88,15 @@ fn widths_agree<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const 
         step: &ContactStep<L>,
         a: &[Approach],
     ) -> Vec<Response> {
-        let damped = F && step.damped();
+        let (damped, epsd) = (F && step.damped(), R && step.epsd());
         a.chunks_exact(W)
             .flat_map(|c| {
                 let c = c.try_into().unwrap();
-                if damped {
-                    step.resolve_lanes::<W, F, true, R, K>(c)
-                } else {
-                    step.resolve_lanes::<W, F, false, R, K>(c)
+                match (damped, epsd) {
+                    (true, true) => step.resolve_lanes::<W, F, true, R, true, K>(c),
+                    (true, false) => step.resolve_lanes::<W, F, true, R, false, K>(c),
+                    (false, true) => step.resolve_lanes::<W, F, false, R, true, K>(c),
+                    (false, false) => step.resolve_lanes::<W, F, false, R, false, K>(c),
                 }
             })
             .collect()
@@ -144,11 +145,13 @@ fn pair_pass_agrees<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, co
                 expected[2] += r.rolling_torque;
                 expected[3] -= r.rolling_torque;
                 work[2][k % 8] += r.rolling_work;
-                assert_eq!(
-                    lanes.roll[k].to_bits(),
-                    r.rolling_spring.to_bits(),
-                    "rolling spring of lane {k}"
-                );
+                if step.epsd() {
+                    assert_eq!(
+                        lanes.roll[k].to_bits(),
+                        r.rolling_spring.to_bits(),
+                        "rolling spring of lane {k}"
+                    );
+                }
             }
             let got = [out.fx[k], out.fy[k], out.torque_i[k], out.torque_j[k]];
             assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "pair lane {k}");

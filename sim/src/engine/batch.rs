@@ -160,20 +160,15 @@ impl std::fmt::Debug for BatchScratch {
 
 impl Lanes {
     /// Fills lanes 0..pairs.len() from the disc states and springs (the
-    /// rolling springs `roll` with ROLLING; otherwise they are not read);
-    /// the other lanes are reset to a pair of resting discs of zero radius
-    /// that do not touch.
+    /// rolling springs `roll` with `rolls`, EPSD; otherwise they are not
+    /// read and the lanes' stay as they are, zero); the other lanes are
+    /// reset to a pair of resting discs of zero radius that do not touch.
     #[inline(always)]
-    pub fn gather<const ROLLING: bool>(
-        &mut self,
-        state: &[DiscState],
-        pairs: &[[u32; 2]],
-        (xi, roll): (&[f64], &[f64]),
-    ) {
+    pub fn gather(&mut self, state: &[DiscState], pairs: &[[u32; 2]], (xi, roll): (&[f64], &[f64]), rolls: bool) {
         let len = pairs.len();
         debug_assert!(len <= BATCH && xi.len() == len);
         copy_lanes(&mut self.xi[..len], xi);
-        if ROLLING {
+        if rolls {
             copy_lanes(&mut self.roll[..len], roll);
         }
         #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
@@ -211,7 +206,7 @@ impl Lanes {
             self.wi[k] = 0.0;
             self.wj[k] = 0.0;
             self.xi[k] = 0.0;
-            if ROLLING {
+            if rolls {
                 self.roll[k] = 0.0;
             }
         }
@@ -314,16 +309,25 @@ pub fn compute<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const W
     lanes: &mut Lanes,
     out: &mut LaneForces,
 ) {
-    if FRICTION && step.damped() {
-        compute_with::<L, FRICTION, true, ROLLING, WORK>(step, lanes, out)
-    } else {
-        compute_with::<L, FRICTION, false, ROLLING, WORK>(step, lanes, out)
+    match (FRICTION && step.damped(), ROLLING && step.epsd()) {
+        (true, true) => compute_with::<L, FRICTION, true, ROLLING, true, WORK>(step, lanes, out),
+        (true, false) => compute_with::<L, FRICTION, true, ROLLING, false, WORK>(step, lanes, out),
+        (false, true) => compute_with::<L, FRICTION, false, ROLLING, true, WORK>(step, lanes, out),
+        (false, false) => compute_with::<L, FRICTION, false, ROLLING, false, WORK>(step, lanes, out),
     }
 }
 
-/// [`compute`] with the tangential dashpot (DAMPED) or without.
+/// [`compute`] with the tangential dashpot (DAMPED) or without, EPSD
+/// rolling resistance or the constant torque (with ROLLING).
 #[inline(always)]
-fn compute_with<L: ElasticLaw, const FRICTION: bool, const DAMPED: bool, const ROLLING: bool, const WORK: bool>(
+fn compute_with<
+    L: ElasticLaw,
+    const FRICTION: bool,
+    const DAMPED: bool,
+    const ROLLING: bool,
+    const EPSD: bool,
+    const WORK: bool,
+>(
     step: &ContactStep<L>,
     lanes: &mut Lanes,
     out: &mut LaneForces,
@@ -342,7 +346,7 @@ fn compute_with<L: ElasticLaw, const FRICTION: bool, const DAMPED: bool, const R
         let ai = ri - 0.5 * overlap;
         let aj = rj - 0.5 * overlap;
         let (dvx, dvy) = (lanes.dvx[k], lanes.dvy[k]);
-        let r = step.resolve_with::<FRICTION, DAMPED, ROLLING, WORK>(Approach {
+        let r = step.resolve_with::<FRICTION, DAMPED, ROLLING, EPSD, WORK>(Approach {
             touching: contact,
             overlap,
             approach_rate: -(dvx * nx + dvy * ny),
@@ -372,7 +376,9 @@ fn compute_with<L: ElasticLaw, const FRICTION: bool, const DAMPED: bool, const R
         if ROLLING {
             out.torque_i[k] += r.rolling_torque;
             out.torque_j[k] -= r.rolling_torque;
-            lanes.roll[k] = r.rolling_spring;
+            if EPSD {
+                lanes.roll[k] = r.rolling_spring;
+            }
             if WORK {
                 out.rolling_lane[k] = r.rolling_work;
             }
@@ -413,7 +419,8 @@ fn compute_with<L: ElasticLaw, const FRICTION: bool, const DAMPED: bool, const R
 
 /// The pairs of a pass with their springs before the step and the buffers
 /// the new ones go to, one of each per pair; the rolling springs only with
-/// ROLLING (otherwise neither read nor written, and may be empty).
+/// EPSD rolling resistance (otherwise neither read nor written, and may be
+/// empty).
 pub struct PairSprings<'a> {
     pub pairs: &'a [[u32; 2]],
     pub xi: &'a [f64],
@@ -456,19 +463,21 @@ where
         roll_next,
     } = springs;
     assert!(xi.len() == pairs.len() && xi_next.len() == pairs.len());
-    if ROLLING {
+    // Rolling springs are kept for EPSD only.
+    let rolls = ROLLING && step.epsd();
+    if rolls {
         assert!(roll.len() == pairs.len() && roll_next.len() == pairs.len());
     }
     for (b, p) in pairs.chunks(BATCH).enumerate() {
         let batch = b * BATCH..b * BATCH + p.len();
-        let rolls = if ROLLING { &roll[batch.clone()] } else { &[][..] };
-        lanes.gather::<ROLLING>(state, p, (&xi[batch.clone()], rolls));
+        let roll = if rolls { &roll[batch.clone()] } else { &[][..] };
+        lanes.gather(state, p, (&xi[batch.clone()], roll), rolls);
         compute_fastest::<L, FRICTION, ROLLING, WORK>(step, lanes, forces);
         each(p, forces);
         if FRICTION {
             copy_lanes(&mut xi_next[batch.clone()], &lanes.xi[..p.len()]);
         }
-        if ROLLING {
+        if rolls {
             copy_lanes(&mut roll_next[batch], &lanes.roll[..p.len()]);
         }
         // Padding lanes (beyond p.len()) touch nothing: no check, no work.
@@ -593,7 +602,7 @@ mod tests {
             // Whatever the last batch left is overwritten.
             lanes.dvx = [f64::NAN; BATCH];
             lanes.roll = [f64::NAN; BATCH];
-            lanes.gather::<true>(&state, &pairs, (&xi, &roll));
+            lanes.gather(&state, &pairs, (&xi, &roll), true);
             for (k, p) in pairs.iter().enumerate() {
                 let (a, b) = (&state[p[0] as usize], &state[p[1] as usize]);
                 let expected = [

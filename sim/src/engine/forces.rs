@@ -243,7 +243,7 @@ pub fn boundary_pass<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool>(
     for &p in found.iter() {
         pairs.push(list.pairs[p as usize]);
         xi.push(list.xi[p as usize]);
-        if ROLLING {
+        if ROLLING && list.rolling {
             roll.push(list.roll[p as usize]);
         }
     }

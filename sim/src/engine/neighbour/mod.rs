@@ -4,8 +4,8 @@
 //! build. Work per build and per step is O(N).
 //!
 //! The list is a half list sorted by (i, j), i < j, discs of different
-//! grains only. The tangential history ξ of each pair (and, when rolling
-//! resistance is on, the rolling spring θ_r) lives beside it and is
+//! grains only. The tangential history ξ of each pair (and, with EPSD
+//! rolling resistance, the rolling spring θ_r) lives beside it and is
 //! carried over to the new list at a rebuild. Discs are cut into blocks of
 //! [`DISCS_PER_BLOCK`] by index; a block's pairs (those whose first disc is
 //! in it) are a contiguous range of the list, and every disc has the list

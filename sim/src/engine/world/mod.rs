@@ -14,7 +14,7 @@ use crate::engine::forces::{
 use crate::engine::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::engine::numbering::{Numbering, invert, spatial_order};
 use crate::model::contact::law::{ElasticLaw, Law, WithLaw};
-use crate::model::contact::rolling::{DiscInertia, rolling_radius};
+use crate::model::contact::rolling::{DiscInertia, RollingModel, rolling_radius};
 use crate::model::contact::{ContactParams, ContactStep, Springs};
 use crate::model::failure::{FailureKind, NumericalFailure};
 use crate::model::grains::{self, Discs, GrainSpec, Grains, MassShape};
@@ -218,7 +218,7 @@ impl World {
         let alone = Alone::default();
         let mut world = World {
             kick: KickArrays::default(),
-            list: NeighbourList::new(settings.skin).with_rolling(settings.contact.rolling.on()),
+            list: NeighbourList::new(settings.skin).with_rolling(settings.contact.rolling.model == RollingModel::Epsd),
             next_springs: Vec::new(),
             next_rolls: Vec::new(),
             force_scratch: vec![ForceScratch::default(); settings.threads.clamp(1, MAX_THREADS)],

@@ -185,7 +185,7 @@ impl World {
         if FRICTION {
             self.list.advance_springs(&mut self.next_springs);
         }
-        if ROLLING {
+        if ROLLING && self.list.rolling {
             self.list.advance_rolling(&mut self.next_rolls);
         }
         let pair_check = self
@@ -302,7 +302,7 @@ impl World {
         if FRICTION {
             self.list.advance_springs(&mut self.next_springs);
         }
-        if ROLLING {
+        if ROLLING && self.list.rolling {
             self.list.advance_rolling(&mut self.next_rolls);
         }
         // The checks and sums in block order, as two passes summed them.
@@ -423,8 +423,12 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WO
         pairs: &list.pairs[pairs.clone()],
         xi: &list.xi[pairs.clone()],
         xi_next: unsafe { sxi_next.range(pairs.clone()) },
-        roll: if ROLLING { &list.roll[pairs.clone()] } else { &[] },
-        roll_next: if ROLLING {
+        roll: if ROLLING && list.rolling {
+            &list.roll[pairs.clone()]
+        } else {
+            &[]
+        },
+        roll_next: if ROLLING && list.rolling {
             unsafe { sroll_next.range(pairs) }
         } else {
             &mut []

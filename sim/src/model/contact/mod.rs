@@ -161,26 +161,41 @@ impl<L: ElasticLaw> ContactStep<L> {
         self.params.tangential_damping != 0.0
     }
 
-    /// [`Self::resolve_with`] for one contact, the tangential dashpot as the
-    /// constants have it (the pair pass makes that choice once a batch).
+    /// Whether the rolling resistance is EPSD (with a rolling spring).
+    #[inline(always)]
+    pub fn epsd(&self) -> bool {
+        self.params.rolling.model == RollingModel::Epsd
+    }
+
+    /// [`Self::resolve_with`] for one contact, the tangential dashpot and
+    /// the rolling model as the constants have them (the pair pass makes
+    /// those choices once a batch).
     #[inline(always)]
     pub fn resolve<const FRICTION: bool, const ROLLING: bool, const WORK: bool>(&self, a: Approach) -> Response {
-        if FRICTION && self.damped() {
-            self.resolve_with::<FRICTION, true, ROLLING, WORK>(a)
-        } else {
-            self.resolve_with::<FRICTION, false, ROLLING, WORK>(a)
+        match (FRICTION && self.damped(), ROLLING && self.epsd()) {
+            (true, true) => self.resolve_with::<FRICTION, true, ROLLING, true, WORK>(a),
+            (true, false) => self.resolve_with::<FRICTION, true, ROLLING, false, WORK>(a),
+            (false, true) => self.resolve_with::<FRICTION, false, ROLLING, true, WORK>(a),
+            (false, false) => self.resolve_with::<FRICTION, false, ROLLING, false, WORK>(a),
         }
     }
 
     /// One contact through every sub-model: F_n = f_el(δ) + β_n·δ̇ (clamped
     /// when asked), then the tangential spring under F_n (with DAMPED its
-    /// dashpot γ_t too), then the rolling torque under F_n. FRICTION off: no
-    /// tangential force, the spring untouched; ROLLING off: no rolling
-    /// torque, nothing computed for it. Branch-free: with it the pair pass
+    /// dashpot γ_t too), then the rolling torque under F_n (EPSD's with
+    /// EPSD, else the constant torque). FRICTION off: no tangential force,
+    /// the spring untouched; ROLLING off: no rolling torque, nothing
+    /// computed for it. Branch-free: with it the pair pass
     /// computes 64 contacts in vector lanes, and every caller gets the same
     /// bits for the same contact.
     #[inline(always)]
-    pub fn resolve_with<const FRICTION: bool, const DAMPED: bool, const ROLLING: bool, const WORK: bool>(
+    pub fn resolve_with<
+        const FRICTION: bool,
+        const DAMPED: bool,
+        const ROLLING: bool,
+        const EPSD: bool,
+        const WORK: bool,
+    >(
         &self,
         a: Approach,
     ) -> Response {
@@ -230,19 +245,25 @@ impl<L: ElasticLaw> ContactStep<L> {
             r.spring = s.spring;
             r.sliding = s.capped;
         }
-        if ROLLING {
-            self.roll::<WORK>(&a, normal, &mut r);
+        if ROLLING && EPSD {
+            self.roll_epsd::<WORK>(&a, normal, &mut r);
+        }
+        if ROLLING && !EPSD {
+            let torque = rolling::constant(a.rolling_rate, normal, self.params.rolling.friction, a.rolling_radius);
+            r.rolling_torque = if a.touching { torque } else { 0.0 };
+            if WORK {
+                r.rolling_work = -r.rolling_torque * a.rolling_rate * self.dt;
+            }
         }
         r
     }
 
-    /// The rolling torque under F_n = `normal` into `r`: both models are
-    /// computed and one selected (branch-free, as [`Self::resolve`]).
+    /// The EPSD rolling torque and spring under F_n = `normal` into `r`
+    /// (branch-free, as [`Self::resolve_with`]).
     #[inline(always)]
-    fn roll<const WORK: bool>(&self, a: &Approach, normal: f64, r: &mut Response) {
+    fn roll_epsd<const WORK: bool>(&self, a: &Approach, normal: f64, r: &mut Response) {
         let p = &self.params.rolling;
         let rate = a.rolling_rate;
-        let constant = rolling::constant(rate, normal, p.friction, a.rolling_radius);
         let stiffness = p.stiffness * a.rolling_radius * a.rolling_radius;
         let damping = rolling::damping_of(p.damping, a.rolling_inertia, stiffness);
         let increment = rate * self.dt;
@@ -256,10 +277,8 @@ impl<L: ElasticLaw> ContactStep<L> {
             (stiffness, damping),
             a.touching,
         );
-        let epsd = p.model == RollingModel::Epsd;
-        let torque = if epsd { s.force } else { constant };
-        r.rolling_torque = if a.touching { torque } else { 0.0 };
-        r.rolling_spring = if epsd { s.spring } else { 0.0 };
+        r.rolling_torque = if a.touching { s.force } else { 0.0 };
+        r.rolling_spring = s.spring;
         if WORK {
             let spring_work =
                 rolling::capped_dissipated(a.rolling_spring, &s, increment, rate, stiffness, damping, a.touching);
@@ -270,11 +289,7 @@ impl<L: ElasticLaw> ContactStep<L> {
             } else {
                 spring_work
             };
-            r.rolling_work = if epsd {
-                spring_work
-            } else {
-                -r.rolling_torque * rate * self.dt
-            };
+            r.rolling_work = spring_work;
         }
     }
 
@@ -285,12 +300,13 @@ impl<L: ElasticLaw> ContactStep<L> {
         const FRICTION: bool,
         const DAMPED: bool,
         const ROLLING: bool,
+        const EPSD: bool,
         const WORK: bool,
     >(
         &self,
         a: &[Approach; W],
     ) -> [Response; W] {
-        std::array::from_fn(|k| self.resolve_with::<FRICTION, DAMPED, ROLLING, WORK>(a[k]))
+        std::array::from_fn(|k| self.resolve_with::<FRICTION, DAMPED, ROLLING, EPSD, WORK>(a[k]))
     }
 
     /// The friction work of [`Response::friction_work`] in energy units.
