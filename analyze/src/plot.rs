@@ -81,7 +81,12 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let ((x0, x1), (y0, y1)) = bounds(series);
+    let ((x0, x1), (y0, mut y1)) = bounds(series);
+    // Room above the curves for the legend in the upper right corner, as
+    // in the scatter figures (rows of about 22 pixels and a margin).
+    let plot = (root.dim_in_pixel().1 as f64 - 110.0).max(100.0);
+    let legend = ((22 * series.len() + 24) as f64 / plot).min(0.6);
+    y1 += (y1 - y0) * legend / (1.0 - legend);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 24))
         .margin(15)
@@ -106,6 +111,7 @@ where
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
