@@ -35,7 +35,8 @@ pub struct StaticZone {
     pub is_static: Vec<bool>,
     /// Σ π r² over the discs of static grains (L²).
     pub static_area: f64,
-    /// Left and right planes; None where fewer than 3 rows hold static discs.
+    /// Left and right planes; None where fewer than [`MIN_ROWS`] rows hold
+    /// static discs.
     pub left: Option<Plane>,
     pub right: Option<Plane>,
 }
@@ -99,6 +100,11 @@ pub fn boundary(x: &[f64], y: &[f64], r: &[f64], is_static: &[bool], sign: f64, 
     rows.into_iter().flatten().collect()
 }
 
+/// Rows of static discs a side needs for its failure plane: a line through
+/// the edges of a static zone a few grains high (tall columns leave little
+/// of one) gives an angle that says nothing.
+pub const MIN_ROWS: usize = 5;
+
 /// The static zone of frame `k`.
 pub fn static_zone(rec: &Recording, k: usize, scale: RunScale, th: Thresholds, row: f64) -> anyhow::Result<StaticZone> {
     let grains = motion::classify(rec, k, scale, th)?;
@@ -114,7 +120,14 @@ pub fn static_zone(rec: &Recording, k: usize, scale: RunScale, th: Thresholds, r
         .filter(|(_, s)| **s)
         .map(|(r, _)| std::f64::consts::PI * r * r)
         .sum();
-    let plane = |sign| fit_plane(boundary(&x, &y, &st.radius, &disc_static, sign, row));
+    let plane = |sign| {
+        let points = boundary(&x, &y, &st.radius, &disc_static, sign, row);
+        if points.len() < MIN_ROWS {
+            None
+        } else {
+            fit_plane(points)
+        }
+    };
     Ok(StaticZone {
         frame: k,
         time: rec.times[k],

@@ -121,6 +121,38 @@ fn a_static_wedge_gives_its_failure_angle() {
     }
 }
 
+/// A static layer four rows high (the rest of the block moving away) gives
+/// no failure plane, one five rows high gives one on each side
+/// (`analyze::failure::MIN_ROWS`).
+#[test]
+fn a_static_zone_a_few_rows_high_gives_no_failure_plane() {
+    for (height, planes) in [(4, false), (5, true)] {
+        let (mut start, mut end) = (Vec::new(), Vec::new());
+        for j in 0..20 {
+            for i in 0..50 {
+                let (x, y) = (-4.9 + 0.2 * i as f64, 0.1 + 0.2 * j as f64);
+                start.extend([x, y]);
+                let stays = j < height && x.abs() <= 3.0 - 0.2 * j as f64;
+                end.extend(if stays { [x, y] } else { [x + 3.0 * x.signum(), y] });
+            }
+        }
+        let d = dir(&format!("layer{height}"));
+        let path = d.join("run.h5");
+        write(
+            &path,
+            &statics(1000, 0.1, 1),
+            &[frame(0.0, 1, &start, None), frame(1.0, 1, &end, None)],
+        );
+        let rec = Recording::open(&path).unwrap();
+        let scale = RunScale::of(&rec).unwrap();
+        let z = analyze::failure::static_zone(&rec, 1, scale, Thresholds::default(), 0.2).unwrap();
+        assert!(z.static_grains() > 40, "{} static", z.static_grains());
+        assert_eq!(z.left.is_some(), planes, "{height} rows");
+        assert_eq!(z.right.is_some(), planes, "{height} rows");
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
 /// Four single-disc grains (r = 0.3) over frames t = 0, 0.1, …, 0.8:
 /// grain 0 rests on the floor (y = 0.29); grain 1 rests on it (y = 0.88)
 /// except in frames 3–5 and 7–8, when it is at y = 3; grain 2 sits in a

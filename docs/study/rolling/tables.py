@@ -4,11 +4,12 @@ data/sweeps/rolling.toml) and the `analyze report` of each view
 
 For every shape, drag and a, and every μ_r, the mean over seeds (± half
 the spread of the two seeds) of R∞/R0 (farthest grain), front/R0, H∞/R0,
-the failure angle, the time to rest and the wall time of the whole run,
-and the late creep: the share of the collapse after the kinetic energy
-first fell below 10⁻³ of its peak, and how much R∞ grew in it. Ratios are
-to μ_r = 0 of the same shape, drag and a, from runs made side by side in
-one sweep. Lengths in L, times in T.
+the failure angle and the time to rest, and the late creep: the share of
+the collapse after the kinetic energy first fell below 10⁻³ of its peak,
+and how much R∞ grew in it. Ratios are to μ_r = 0 of the same shape, drag
+and a. Lengths in L, times in T. (The runs' wall times are in the reports'
+runs.csv, but the sweep shared the machine with other work and was paused
+at times: the cost is measured by bench/rolling-cost.sh instead.)
 
 Usage: python3 docs/study/rolling/tables.py SWEEP_FOLDER REPORTS_FOLDER
 """
@@ -100,13 +101,12 @@ def main():
         print(f"\n## {view}\n")
         if drag:
             print("| a | μ_r | runs | R∞/R0 | front/R0 | H∞/R0 | failure angle [deg] | rest time [T] | "
-                  "wall time [s] | late share of the time | R∞ growth late | R∞ ratio | rest-time ratio | "
-                  "wall-time ratio |")
-            print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+                  "late share of the time | R∞ growth late | R∞ ratio | rest-time ratio |")
+            print("|---|---|---|---|---|---|---|---|---|---|---|---|")
         else:
             print("| a | μ_r | runs | R∞/R0 at t = 60 | front/R0 | front change from t = 30 | H∞/R0 | "
-                  "failure angle [deg] | wall time [s] | front ratio | wall-time ratio |")
-            print("|---|---|---|---|---|---|---|---|---|---|---|")
+                  "failure angle [deg] | front ratio |")
+            print("|---|---|---|---|---|---|---|---|---|")
         for r0 in sorted({k[1] for k in groups if k[0] == view}, reverse=True):
             base = groups.get((view, r0, 0.0), [])
             base_of = lambda f: mean_half_spread([f(r) for r in base])[0]
@@ -119,23 +119,20 @@ def main():
                 height = get(lambda r: col(r, "H_inf/R0"))
                 angle = get(lambda r: col(r, "failure_angle"))
                 rest = get(lambda r: col(r, "rest_time"))
-                wall = get(lambda r: col(r, "wall_time"))
                 share = get(lambda r: measures[r["file"]][0])
                 moved = get(lambda r: col(r, "front/R0") / float(r["front30"]) - 1.0)
                 growth = get(lambda r: measures[r["file"]][1])
                 ratio = lambda m, f: m / base_of(f) if base else math.nan
                 if drag:
                     print(f"| {a:.2f} | {mu_r:g} | {len(rows)} | {fmt(*reach)} | {fmt(*front)} | {fmt(*height)} | "
-                          f"{fmt(*angle)} | {fmt(*rest)} | {fmt(*wall)} | {fmt(share[0], share[1], 2)} | "
+                          f"{fmt(*angle)} | {fmt(*rest)} | {fmt(share[0], share[1], 2)} | "
                           f"{fmt(100 * growth[0], 100 * growth[1], 2)} % | "
                           f"{ratio(reach[0], lambda r: col(r, 'R_inf/R0')):.3f} | "
-                          f"{ratio(rest[0], lambda r: col(r, 'rest_time')):.2f} | "
-                          f"{ratio(wall[0], lambda r: col(r, 'wall_time')):.2f} |")
+                          f"{ratio(rest[0], lambda r: col(r, 'rest_time')):.2f} |")
                 else:
                     print(f"| {a:.2f} | {mu_r:g} | {len(rows)} | {fmt(*reach)} | {fmt(*front)} | "
-                          f"{fmt(100 * moved[0], 100 * moved[1], 2)} % | {fmt(*height)} | {fmt(*angle)} | {fmt(*wall)} | "
-                          f"{ratio(front[0], lambda r: col(r, 'front/R0')):.3f} | "
-                          f"{ratio(wall[0], lambda r: col(r, 'wall_time')):.2f} |")
+                          f"{fmt(100 * moved[0], 100 * moved[1], 2)} % | {fmt(*height)} | {fmt(*angle)} | "
+                          f"{ratio(front[0], lambda r: col(r, 'front/R0')):.3f} |")
     fits(groups)
 
 
