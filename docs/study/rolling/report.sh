@@ -15,11 +15,12 @@ doc=docs/study/rolling
 bash "$doc/views.sh" "$sweep" "$views"
 for v in "$views"/*; do
   name=$(basename "$v")
-  "$analyze" report "$v" -o "$doc/$name" > /dev/null
+  # A view whose runs are all still to run (a sweep under way) has no report yet.
+  "$analyze" report "$v" -o "$doc/$name" > /dev/null || { echo "rolling: no report of $name yet" >&2; continue; }
   if [[ $name == *no-drag ]]; then
     done=()
     for f in "$v"/*.h5; do "$analyze" summary "$f" > /dev/null 2>&1 && done+=("$f"); done
-    "$analyze" summary "${done[@]}" --at 30 --csv "$doc/$name/summary-at-30.csv" > /dev/null
+    [ ${#done[@]} -eq 0 ] || "$analyze" summary "${done[@]}" --at 30 --csv "$doc/$name/summary-at-30.csv" > /dev/null
   fi
 done
 # h5py and numpy: the venv of tests/setup.sh.
