@@ -342,25 +342,35 @@ impl Ragged {
                     buffer.extend_from_slice(data);
                 }
                 self.sliding.extend_from_slice(r.sliding);
-                if self.rolling_ds.is_some() {
-                    if r.rolling_torque.len() != r.sliding.len() {
+                let contacts = r.sliding.len();
+                // The optional columns: one value per contact when the run has them.
+                let optional = [
+                    (
+                        self.rolling_ds.is_some(),
+                        &mut self.rolling,
+                        r.rolling_torque,
+                        "rolling torques",
+                        "",
+                    ),
+                    (
+                        self.roll_spring_ds.is_some(),
+                        &mut self.roll_springs,
+                        r.rolling_spring,
+                        "rolling springs",
+                        "EPSD ",
+                    ),
+                ];
+                for (on, buffer, data, what, model) in optional {
+                    if !on {
+                        continue;
+                    }
+                    if data.len() != contacts {
                         return Err(hdf5::Error::from(format!(
-                            "{} rolling torques for {} contacts in a run with rolling resistance",
-                            r.rolling_torque.len(),
-                            r.sliding.len()
+                            "{} {what} for {contacts} contacts in a run with {model}rolling resistance",
+                            data.len()
                         )));
                     }
-                    self.rolling.extend_from_slice(r.rolling_torque);
-                }
-                if self.roll_spring_ds.is_some() {
-                    if r.rolling_spring.len() != r.sliding.len() {
-                        return Err(hdf5::Error::from(format!(
-                            "{} rolling springs for {} contacts in a run with EPSD rolling resistance",
-                            r.rolling_spring.len(),
-                            r.sliding.len()
-                        )));
-                    }
-                    self.roll_springs.extend_from_slice(r.rolling_spring);
+                    buffer.extend_from_slice(data);
                 }
                 self.rows += r.sliding.len();
                 r.sliding.len() as u64

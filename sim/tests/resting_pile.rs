@@ -98,10 +98,10 @@ fn held_pile(extra: &[&str]) -> (Drift, f64, f64, f64) {
     (d, n, d_mean, energy_unit)
 }
 
-#[test]
-fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
-    let (d, n, d_mean, energy_unit) = held_pile(&[]);
-    let test = "a_resting_pile_between_its_walls_neither_creeps_nor_drifts";
+/// The checks of a held pile: no creep (10⁻⁸ d̄), kinetic energy at
+/// round-off, and no energy appearing or vanishing (10⁻¹² of the energy
+/// dissipated before), each printed as a verification line.
+fn check_held(test: &str, (d, n, d_mean, energy_unit): (Drift, f64, f64, f64)) {
     measured(test, "creep over 10^5 steps (of d̄)", d.creep / d_mean, 1e-8);
     measured(
         test,
@@ -129,6 +129,14 @@ fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
     );
 }
 
+#[test]
+fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
+    check_held(
+        "a_resting_pile_between_its_walls_neither_creeps_nor_drifts",
+        held_pile(&[]),
+    );
+}
+
 /// The same pile with EPSD rolling resistance (μ_r = 0.1): its rolling
 /// springs hold it as the tangential ones do; the budget, with ½·k_r·θ_r²
 /// in the elastic energy and the rolling term dissipated, keeps to 1e-12
@@ -136,25 +144,8 @@ fn a_resting_pile_between_its_walls_neither_creeps_nor_drifts() {
 /// issue asked for 1e-10).
 #[test]
 fn a_resting_pile_with_rolling_resistance_neither_creeps_nor_drifts() {
-    let (d, n, d_mean, energy_unit) = held_pile(&["contact.rolling.model=\"epsd\"", "contact.rolling.friction=0.1"]);
-    let test = "a_resting_pile_with_rolling_resistance_neither_creeps_nor_drifts";
-    measured(test, "creep over 10^5 steps (of d̄)", d.creep / d_mean, 1e-8);
-    measured(
-        test,
-        "budget change (of the energy dissipated before)",
-        d.budget_change / d.dissipated_before,
-        1e-12,
-    );
-    assert!(d.creep < 1e-8 * d_mean, "creep {:.3e} d̄", d.creep / d_mean);
-    assert!(
-        d.kinetic_end < 1e-16 * n * energy_unit,
-        "kinetic energy {:.3e} M̄gd̄ per grain",
-        d.kinetic_end / n / energy_unit
-    );
-    assert!(
-        d.budget_change < 1e-12 * d.dissipated_before,
-        "budget change {:.3e} against {:.3e} dissipated before",
-        d.budget_change,
-        d.dissipated_before
+    check_held(
+        "a_resting_pile_with_rolling_resistance_neither_creeps_nor_drifts",
+        held_pile(&["contact.rolling.model=\"epsd\"", "contact.rolling.friction=0.1"]),
     );
 }
