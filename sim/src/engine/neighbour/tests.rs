@@ -156,3 +156,56 @@ fn list_equals_brute_force_and_keeps_history() {
     assert_eq!(ranges.last().map(|r| r.end), Some(list.pairs.len()));
     assert!(ranges.windows(2).all(|w| w[0].end == w[1].start));
 }
+
+/// With rolling springs kept, a rebuild carries each common pair's θ_r over
+/// with its ξ (on one thread and two alike), and renumbering keeps both,
+/// θ_r turned over where the new numbers swap a pair's discs (ξ not).
+#[test]
+fn rolling_springs_are_carried_over_and_turned_over() {
+    let mut rng = Rng::new(5);
+    let n = 400;
+    let x: Vec<f64> = (0..n).map(|_| rng.range(-8.0, 8.0)).collect();
+    let y: Vec<f64> = (0..n).map(|_| rng.range(0.0, 8.0)).collect();
+    let r: Vec<f64> = (0..n).map(|_| rng.range(0.25, 0.35)).collect();
+    let grain: Vec<u32> = (0..n as u32).collect();
+    let mut list = NeighbourList::new(0.2).with_rolling(true);
+    list.build(&x, &y, &r, &grain, true, 1);
+    assert_eq!(list.roll.len(), list.pairs.len());
+    for k in 0..list.pairs.len() {
+        (list.xi[k], list.roll[k]) = (k as f64 + 0.5, -(k as f64) - 0.25);
+    }
+    let before: Vec<([u32; 2], f64, f64)> = (0..list.pairs.len())
+        .map(|k| (list.pairs[k], list.xi[k], list.roll[k]))
+        .collect();
+    let mut x2 = x.clone();
+    for v in x2.iter_mut().step_by(5) {
+        *v += 0.12;
+    }
+    let mut on_two = list.clone();
+    list.build(&x2, &y, &r, &grain, true, 1);
+    on_two.build(&x2, &y, &r, &grain, true, 2);
+    assert_eq!((&on_two.pairs, &on_two.roll), (&list.pairs, &list.roll));
+    let mut kept = 0;
+    for &(p, xi, roll) in &before {
+        if let Some(k) = list.find(p[0] as usize, p[1] as usize) {
+            assert_eq!((list.xi[k], list.roll[k]), (xi, roll));
+            kept += 1;
+        }
+    }
+    assert!(kept > 100, "{kept} pairs kept");
+    // Reverse the numbering: every pair's discs swap order.
+    let reversed: Vec<u32> = (0..n as u32).rev().collect();
+    let (pairs, xi, roll) = (list.pairs.clone(), list.xi.clone(), list.roll.clone());
+    list.renumber(&reversed);
+    for (k, p) in pairs.iter().enumerate() {
+        let (a, b) = (reversed[p[0] as usize], reversed[p[1] as usize]);
+        let m = list
+            .find(a.min(b) as usize, a.max(b) as usize)
+            .expect("the pair, renamed");
+        assert_eq!((list.xi[m], list.roll[m]), (xi[k], -roll[k]), "pair {p:?}");
+    }
+    // Without rolling springs the list keeps none.
+    let mut plain = NeighbourList::new(0.2);
+    plain.build(&x, &y, &r, &grain, true, 1);
+    assert!(plain.roll.is_empty());
+}
