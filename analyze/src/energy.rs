@@ -51,6 +51,7 @@ pub fn table(rec: &Recording) -> Result<(Table, Closure), ReadError> {
         ("dissipated_wall_removal", e),
         ("dissipated_rolling", e),
         ("dissipated_tangential_damping", e),
+        ("dissipated_sleep", e),
         ("budget_error", e),
     ]);
     let e0 = obs.first().map_or(0.0, |o| o.budget());

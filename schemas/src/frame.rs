@@ -132,7 +132,7 @@ impl Phase {
 }
 
 /// Number of energy observables ([`crate::layout::ENERGY_OBSERVABLES`]).
-pub const ENERGIES: usize = 10;
+pub const ENERGIES: usize = 11;
 
 /// Scalar observables of one frame (energies in M L² T⁻²).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -156,8 +156,15 @@ pub struct Observables {
     /// Work of the tangential dashpot γ_t (zero without one, and in files
     /// written before it existed).
     pub dissipated_tangential_damping: f64,
+    /// Kinetic energy of grains when they fell asleep (zero without
+    /// sleeping grains, and in files written before them).
+    pub dissipated_sleep: f64,
     /// Pair plus wall contacts with δ > 0.
     pub contacts: u64,
+    /// Grains asleep, and sleepers woken since the run began (zero without
+    /// sleeping grains).
+    pub sleeping: u64,
+    pub wake_events: u64,
 }
 
 impl Observables {
@@ -174,6 +181,7 @@ impl Observables {
             self.dissipated_wall_removal,
             self.dissipated_rolling,
             self.dissipated_tangential_damping,
+            self.dissipated_sleep,
         ]
     }
 
@@ -190,7 +198,10 @@ impl Observables {
             dissipated_wall_removal: e[7],
             dissipated_rolling: e[8],
             dissipated_tangential_damping: e[9],
+            dissipated_sleep: e[10],
             contacts,
+            sleeping: 0,
+            wake_events: 0,
         }
     }
 
@@ -207,6 +218,7 @@ impl Observables {
             + self.dissipated_wall_removal
             + self.dissipated_rolling
             + self.dissipated_tangential_damping
+            + self.dissipated_sleep
     }
 }
 

@@ -50,9 +50,9 @@ pub const GRAIN_SERIES: [(&str, usize, &str); 6] = [
     ("torque", 1, unit::TORQUE),
 ];
 
-/// Scalar observables under [`OBSERVABLES`]: (name, unit). The last two,
+/// Scalar observables under [`OBSERVABLES`]: (name, unit). The last three,
 /// [`OPTIONAL_ENERGIES`], are absent from files written before rolling
-/// resistance and tangential damping, and read there as zero.
+/// resistance, tangential damping and sleeping grains, and read there as zero.
 pub const ENERGY_OBSERVABLES: [(&str, &str); crate::frame::ENERGIES] = [
     ("kinetic_energy_translation", unit::ENERGY),
     ("kinetic_energy_rotation", unit::ENERGY),
@@ -64,6 +64,7 @@ pub const ENERGY_OBSERVABLES: [(&str, &str); crate::frame::ENERGIES] = [
     ("dissipated_wall_removal", unit::ENERGY),
     ("dissipated_rolling", unit::ENERGY),
     ("dissipated_tangential_damping", unit::ENERGY),
+    ("dissipated_sleep", unit::ENERGY),
 ];
 
 /// The energy observable files before rolling resistance lack.
@@ -72,8 +73,16 @@ pub const SINCE_ROLLING: &str = "dissipated_rolling";
 /// The energy observable files before tangential damping lack.
 pub const SINCE_TANGENTIAL_DAMPING: &str = "dissipated_tangential_damping";
 
+/// The energy observable files before sleeping grains lack.
+pub const SINCE_SLEEP: &str = "dissipated_sleep";
+
 /// Energy observables a file may lack (written before they existed): read as zero.
-pub const OPTIONAL_ENERGIES: [&str; 2] = [SINCE_ROLLING, SINCE_TANGENTIAL_DAMPING];
+pub const OPTIONAL_ENERGIES: [&str; 3] = [SINCE_ROLLING, SINCE_TANGENTIAL_DAMPING, SINCE_SLEEP];
+
+/// Count observables under [`OBSERVABLES`] beside `contact_count`: grains
+/// asleep at the frame and sleepers woken since the run began. Files written
+/// before sleeping grains lack them (read as zero).
+pub const SLEEP_COUNTS: [&str; 2] = ["sleeping", "wake_events"];
 
 /// Per-contact datasets of the ragged contact layouts (name, unit); the
 /// index datasets (`pair`, or `disc` and `wall`) and `sliding` come beside them.

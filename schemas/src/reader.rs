@@ -146,6 +146,12 @@ impl Recording {
             || self.file.link_exists(&format!("{}/{name}/value", layout::OBSERVABLES))
     }
 
+    /// Whether the file holds count observable `name` of
+    /// [`layout::SLEEP_COUNTS`] (files before sleeping grains do not).
+    fn has_count(&self, name: &str) -> bool {
+        self.file.link_exists(&format!("{}/{name}/value", layout::OBSERVABLES))
+    }
+
     fn dataset(&self, name: &str) -> Result<Dataset> {
         self.file
             .dataset(name)
@@ -580,6 +586,14 @@ impl Recording {
             }
         }
         let contacts = self.row::<u64>(&format!("{}/contact_count/value", layout::OBSERVABLES), k, 1)?[0];
+        let mut observables = Observables::from_energies(energies, contacts);
+        let mut counts = [0; 2];
+        for (c, name) in counts.iter_mut().zip(layout::SLEEP_COUNTS) {
+            if self.has_count(name) {
+                *c = self.row::<u64>(&format!("{}/{name}/value", layout::OBSERVABLES), k, 1)?[0];
+            }
+        }
+        [observables.sleeping, observables.wake_events] = counts;
         Ok(Frame {
             step: self.steps[k],
             time: self.times[k],
@@ -593,7 +607,7 @@ impl Recording {
             grain_force: gs("force", 2)?,
             grain_torque: gs("torque", 1)?,
             walls_active: self.walls_active(k)?,
-            observables: Observables::from_energies(energies, contacts),
+            observables,
             contacts: if with_contacts && self.has_contacts(k) {
                 Some(self.contacts(k)?)
             } else {
@@ -704,13 +718,23 @@ impl Recording {
             });
         }
         let counts = self.read_all::<u64>(&format!("{}/contact_count/value", layout::OBSERVABLES), Some(f))?;
+        let mut sleep = Vec::new();
+        for name in layout::SLEEP_COUNTS {
+            sleep.push(if self.has_count(name) {
+                self.read_all::<u64>(&format!("{}/{name}/value", layout::OBSERVABLES), Some(f))?
+            } else {
+                vec![0; f]
+            });
+        }
         Ok((0..f)
             .map(|k| {
                 let mut e = [0.0; crate::frame::ENERGIES];
                 for (v, c) in e.iter_mut().zip(&columns) {
                     *v = c[k];
                 }
-                Observables::from_energies(e, counts[k])
+                let mut o = Observables::from_energies(e, counts[k]);
+                (o.sleeping, o.wake_events) = (sleep[0][k], sleep[1][k]);
+                o
             })
             .collect())
     }
@@ -787,7 +811,11 @@ impl Recording {
             grain_force: v("grain_force", 2 * g)?,
             grain_torque: v("grain_torque", g)?,
             walls_active: self.read_all(&format!("{base}/walls_active"), Some(nw))?,
-            observables: Observables::from_energies(energies, attr(&group, "contact_count").unwrap_or(0)),
+            observables: Observables {
+                sleeping: attr(&group, layout::SLEEP_COUNTS[0]).unwrap_or(0),
+                wake_events: attr(&group, layout::SLEEP_COUNTS[1]).unwrap_or(0),
+                ..Observables::from_energies(energies, attr(&group, "contact_count").unwrap_or(0))
+            },
             contacts: Some(contacts),
             wall_contacts: Some(wall_contacts),
         })

@@ -478,6 +478,8 @@ pub struct Writer {
     walls_active: Series<u8>,
     energies: Vec<Series<f64>>,
     contact_count: Series<u64>,
+    /// [`layout::SLEEP_COUNTS`].
+    sleep_counts: Vec<Series<u64>>,
     contacts: Ragged,
     wall_contacts: Ragged,
     /// Frames written, for the sidecars.
@@ -649,6 +651,11 @@ impl Writer {
         }
         let contact_count = Series::<u64>::create(&obs, "contact_count", &[], None, &opts)?;
         link_clock(&obs.group("contact_count")?)?;
+        let mut sleep_counts = Vec::new();
+        for name in layout::SLEEP_COUNTS {
+            sleep_counts.push(Series::<u64>::create(&obs, name, &[], None, &opts)?);
+            link_clock(&obs.group(name)?)?;
+        }
 
         // Contacts (extension).
         let contacts = Ragged::create(&file, layout::CONTACTS, &opts, false)?;
@@ -729,6 +736,7 @@ impl Writer {
             walls_active,
             energies,
             contact_count,
+            sleep_counts,
             contacts,
             wall_contacts,
             index: Vec::new(),
@@ -804,6 +812,9 @@ impl Writer {
             s.push(&[v])?;
         }
         self.contact_count.push(&[o.contacts])?;
+        for (s, v) in self.sleep_counts.iter_mut().zip([o.sleeping, o.wake_events]) {
+            s.push(&[v])?;
+        }
         let contacts = self.contacts.write(f.contacts.as_ref().map(pair_rows))?;
         self.wall_contacts.write(f.wall_contacts.as_ref().map(wall_rows))?;
         self.frames += 1;
@@ -876,6 +887,9 @@ impl Writer {
             set_scalar(&g, name, v)?;
         }
         set_scalar(&g, "contact_count", o.contacts)?;
+        for (name, v) in layout::SLEEP_COUNTS.iter().zip([o.sleeping, o.wake_events]) {
+            set_scalar(&g, name, v)?;
+        }
         let cg = g.create_group("contacts")?;
         g.new_dataset_builder()
             .with_data(ArrayView2::from_shape((c.len(), 2), c.pair.as_flattened())?)
@@ -967,6 +981,9 @@ impl Writer {
             s.drain()?;
         }
         self.contact_count.drain()?;
+        for s in &mut self.sleep_counts {
+            s.drain()?;
+        }
         self.contacts.drain_all()?;
         self.wall_contacts.drain_all()
     }

@@ -172,18 +172,24 @@ fn contacts_across_chunks_and_flushes_round_trip_exactly() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A file written before rolling resistance and tangential damping (no
-/// `dissipated_rolling`, no `dissipated_tangential_damping`) still opens:
-/// every frame, those works read as zero, the other energies as written.
+/// A file written before rolling resistance, tangential damping and
+/// sleeping grains (no `dissipated_rolling`, `dissipated_tangential_damping`,
+/// `dissipated_sleep`, `sleeping`, `wake_events`) still opens: every frame,
+/// those read as zero, the other energies as written.
 #[test]
 fn files_before_rolling_resistance_read_their_rolling_work_as_zero() {
     let path = support::recorded("before-rolling");
     let written = Recording::open(&path).unwrap().observables().unwrap();
     assert!(written.iter().any(|o| o.dissipated_rolling > 0.0));
     assert!(written.iter().any(|o| o.dissipated_tangential_damping > 0.0));
+    assert!(
+        written
+            .iter()
+            .any(|o| o.dissipated_sleep > 0.0 && o.sleeping > 0 && o.wake_events > 0)
+    );
     {
         let f = hdf5::File::open_rw(&path).unwrap();
-        for name in layout::OPTIONAL_ENERGIES {
+        for name in layout::OPTIONAL_ENERGIES.iter().chain(&layout::SLEEP_COUNTS) {
             f.unlink(&format!("{}/{name}", layout::OBSERVABLES)).unwrap();
         }
     }
@@ -193,6 +199,7 @@ fn files_before_rolling_resistance_read_their_rolling_work_as_zero() {
     for (k, (r, w)) in read.iter().zip(&written).enumerate() {
         assert_eq!(r.dissipated_rolling, 0.0);
         assert_eq!(r.dissipated_tangential_damping, 0.0);
+        assert_eq!((r.dissipated_sleep, r.sleeping, r.wake_events), (0.0, 0, 0));
         assert_eq!(r.dissipated_drag, w.dissipated_drag);
         assert_eq!(rec.frame(k, false).unwrap().observables, *r);
     }

@@ -62,7 +62,10 @@ pub fn frame(st: &StaticData, k: usize, contacts: bool) -> Frame {
             dissipated_wall_removal: 0.0,
             dissipated_rolling: 0.05 * k as f64,
             dissipated_tangential_damping: 0.025 * k as f64,
+            dissipated_sleep: 0.0125 * k as f64,
             contacts: nc as u64,
+            sleeping: 3 * k as u64,
+            wake_events: 2 * k as u64,
         },
         contacts: contacts.then(|| Contacts {
             pair: (0..nc).map(|i| [i as u32, (i + 1) as u32]).collect(),

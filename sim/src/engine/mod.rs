@@ -9,5 +9,6 @@ pub mod forces;
 pub mod neighbour;
 pub mod numbering;
 pub mod rest;
+pub mod sleep;
 pub mod snapshot;
 pub mod world;

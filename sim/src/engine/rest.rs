@@ -3,8 +3,8 @@
 //! below a threshold (in units of sqrt(g·d̄)), both holding for a window of
 //! simulated time. The study's criterion: the kinetic energy changed by less
 //! than a relative tolerance between two consecutive steps (it also fires at
-//! any extremum of the kinetic energy). Neither fires before a phase's
-//! minimum duration.
+//! any extremum of the kinetic energy). With sleeping grains: every grain
+//! asleep. None fires before a phase's minimum duration.
 
 use serde::{Deserialize, Serialize};
 
@@ -16,6 +16,7 @@ use crate::engine::world::StepSummary;
 pub enum CriterionKind {
     Robust,
     Study,
+    Asleep,
 }
 
 /// A rest criterion in physical units.
@@ -33,6 +34,8 @@ pub enum Criterion {
         /// Relative change of kinetic energy between consecutive steps.
         tolerance: f64,
     },
+    /// Every grain asleep (`integration.sleep`).
+    Asleep,
 }
 
 /// Watches a phase's steps for rest.
@@ -81,6 +84,7 @@ impl RestDetector {
                     _ => false,
                 }
             }
+            Criterion::Asleep => t >= self.min_time && s.asleep >= self.grains,
         }
     }
 }
@@ -94,6 +98,7 @@ mod tests {
             kinetic_translation: ke,
             kinetic_rotation: 0.0,
             max_speed: speed,
+            asleep: 0,
         }
     }
 
@@ -119,5 +124,17 @@ mod tests {
         assert!(!r.update(0.0, &summary(1.0, 0.0)));
         assert!(!r.update(0.1, &summary(0.9, 0.0)));
         assert!(r.update(0.2, &summary(0.9 * (1.0 - 5e-6), 0.0)));
+    }
+
+    #[test]
+    fn asleep_criterion_fires_when_every_grain_sleeps_after_the_minimum_time() {
+        let mut r = RestDetector::new(Criterion::Asleep, 1.0, 10);
+        let asleep = |n| StepSummary {
+            asleep: n,
+            ..summary(0.0, 0.0)
+        };
+        assert!(!r.update(0.5, &asleep(10)));
+        assert!(!r.update(1.5, &asleep(9)));
+        assert!(r.update(1.6, &asleep(10)));
     }
 }

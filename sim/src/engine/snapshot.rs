@@ -395,6 +395,7 @@ impl World {
             rolling: o.dissipated_rolling,
             tangential_damping: o.dissipated_tangential_damping,
             wall_removal: o.dissipated_wall_removal,
+            sleep: o.dissipated_sleep,
         };
         self.last = self.measure_kinetic();
         Ok(())
@@ -493,6 +494,7 @@ fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
     world.disc_velocities_by_id(&mut f.disc_velocity);
     let kinetic = world.measure_kinetic();
     let d = world.dissipated;
+    let counts = world.sleep_counts();
     f.step = world.steps;
     f.time = time;
     f.phase = phase;
@@ -515,7 +517,10 @@ fn fill_state(world: &World, phase: u8, time: f64, f: &mut Frame) {
         dissipated_rolling: d.rolling,
         dissipated_tangential_damping: d.tangential_damping,
         dissipated_wall_removal: d.wall_removal,
+        dissipated_sleep: d.sleep,
         contacts: 0,
+        sleeping: counts.asleep as u64,
+        wake_events: counts.woke,
     };
 }
 

@@ -44,6 +44,7 @@ impl StopReason {
         match self {
             StopReason::Rest(CriterionKind::Robust) => "at rest (robust criterion)",
             StopReason::Rest(CriterionKind::Study) => "at rest (study criterion: relative change of kinetic energy)",
+            StopReason::Rest(CriterionKind::Asleep) => "at rest (every grain asleep)",
             StopReason::Duration => "fixed duration elapsed",
         }
     }
@@ -118,6 +119,8 @@ pub struct Outcome {
     pub particle_steps_per_second: f64,
     pub times: PhaseTimes,
     pub neighbour_builds: u64,
+    /// Sleepers at the end, falls, wakes and grain-steps asleep over the run.
+    pub sleep: crate::engine::sleep::SleepCounts,
 }
 
 /// A prepared scene ready to run.
@@ -200,7 +203,9 @@ impl Column {
             threads: effective_threads(scene.run.threads),
         };
         let walls = vec![Wall::floor(), Wall::left(r0), Wall::right(r0)];
-        Ok((World::new(grains, walls, settings), choice))
+        let mut world = World::new(grains, walls, settings);
+        world.set_sleep(scene.integration.sleep.params(m.gravity, m.diameter_mean));
+        Ok((world, choice))
     }
 
     /// A column whose preparation was recorded in `recording`: its grains
@@ -341,6 +346,7 @@ impl Column {
             particle_steps_per_second: steps as f64 * self.world.discs.len() as f64 / wall_seconds,
             times: self.world.times,
             neighbour_builds: self.world.list().builds,
+            sleep: self.world.sleep_counts(),
         })
     }
 

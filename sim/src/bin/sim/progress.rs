@@ -80,7 +80,11 @@ impl Observer for Progress {
         }
         self.last = Instant::now();
         self.bar.set_position((1000.0 * t / self.max_time).min(1000.0) as u64);
+        let asleep = match world.sleep_counts().asleep {
+            0 => String::new(),
+            n => format!(", {n} of {} asleep", world.grains.len()),
+        };
         self.bar
-            .set_message(format!("t = {t:.3}, KE = {:.3e}", world.last.kinetic()));
+            .set_message(format!("t = {t:.3}, KE = {:.3e}{asleep}", world.last.kinetic()));
     }
 }

@@ -311,6 +311,17 @@ fn print_summary(o: &Outcome) {
         "steps      {} (dt = {:.4e}), {} neighbour-list builds",
         o.steps, o.dt, o.neighbour_builds
     );
+    if o.sleep.fell > 0 {
+        let s = &o.sleep;
+        println!(
+            "sleep      {} falls asleep, {} wakes, {} of {} grains asleep at the end; {:.1} % of grain-steps asleep",
+            s.fell,
+            s.woke,
+            s.asleep,
+            o.grains,
+            100.0 * s.asleep_grain_steps as f64 / (o.steps as f64 * o.grains as f64).max(1.0)
+        );
+    }
     println!(
         "wall time  {:.2} s, {:.3e} particle-steps/s",
         o.wall_seconds, o.particle_steps_per_second

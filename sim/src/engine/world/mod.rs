@@ -13,6 +13,7 @@ use crate::engine::forces::{
 };
 use crate::engine::neighbour::{DISCS_PER_BLOCK, NeighbourList, max_displacement_squared};
 use crate::engine::numbering::{Numbering, invert, spatial_order};
+use crate::engine::sleep::{Sleep, SleepCounts, SleepParams, SleepSums};
 use crate::model::contact::law::{ElasticLaw, Law, WithLaw};
 use crate::model::contact::rolling::{DiscInertia, RollingModel, rolling_radius};
 use crate::model::contact::{ContactParams, ContactStep, Springs};
@@ -63,6 +64,7 @@ struct GrainTotals {
     max_speed_squared: f64,
     max_spin_squared: f64,
     check: ContactTotals,
+    sleep: SleepSums,
 }
 
 impl GrainTotals {
@@ -78,6 +80,7 @@ impl GrainTotals {
             kinetic_translation: self.kinetic_translation,
             kinetic_rotation: self.kinetic_rotation,
             max_speed: self.max_speed_squared.sqrt() + self.max_spin_squared.sqrt(),
+            asleep: self.sleep.asleep as usize,
         }
     }
     fn merge(self, o: Self) -> Self {
@@ -87,6 +90,7 @@ impl GrainTotals {
             max_speed_squared: self.max_speed_squared.max(o.max_speed_squared),
             max_spin_squared: self.max_spin_squared.max(o.max_spin_squared),
             check: self.check.merge(o.check),
+            sleep: self.sleep.merge(o.sleep),
         }
     }
 }
@@ -109,6 +113,8 @@ pub struct StepSummary {
     /// Largest |V| of a grain plus largest |ω|·reach of a grain (a bound
     /// on the fastest material point).
     pub max_speed: f64,
+    /// Grains asleep (zero without sleeping grains).
+    pub asleep: usize,
 }
 
 impl StepSummary {
@@ -136,11 +142,20 @@ pub struct DissipatedEnergy {
     pub tangential_damping: f64,
     /// Elastic energy of the wall contacts when their walls were removed.
     pub wall_removal: f64,
+    /// Kinetic energy of grains when they fell asleep (see
+    /// [`crate::engine::sleep`]).
+    pub sleep: f64,
 }
 
 impl DissipatedEnergy {
     pub fn total(&self) -> f64 {
-        self.normal_damping + self.friction + self.drag + self.rolling + self.wall_removal + self.tangential_damping
+        self.normal_damping
+            + self.friction
+            + self.drag
+            + self.rolling
+            + self.wall_removal
+            + self.tangential_damping
+            + self.sleep
     }
 }
 
@@ -191,6 +206,8 @@ pub struct World {
     rod_path: bool,
     /// Sum the dissipated energy every step.
     track_work: bool,
+    /// Sleeping grains, when the world lets grains sleep.
+    pub(crate) sleep: Option<Sleep>,
     pub dissipated: DissipatedEnergy,
     /// Simulated time (time) and steps taken.
     pub time: f64,
@@ -241,6 +258,7 @@ impl World {
             settings,
             rod_path: false,
             track_work: false,
+            sleep: None,
             dissipated: DissipatedEnergy::default(),
             time: 0.0,
             steps: 0,
@@ -299,6 +317,26 @@ impl World {
             .map(|i| Coefficients::new(g.mass[i], g.inertia[i], g.drag[i], g.rotational_drag[i], dt))
             .collect();
         self.kick = KickArrays::new(&coefficients);
+        if let Some(s) = &mut self.sleep {
+            s.set_dt(dt);
+        }
+    }
+
+    /// Lets grains sleep with `params` (see [`crate::engine::sleep`]), or
+    /// not (`None`: every grain awake, the step as without sleep). Grains
+    /// start awake.
+    pub fn set_sleep(&mut self, params: Option<SleepParams>) {
+        self.sleep = params.map(|p| Sleep::new(p, self.grains.len(), self.discs.len(), self.settings.dt));
+    }
+
+    /// Sleepers after the last step, falls and wakes so far (zero without sleep).
+    pub fn sleep_counts(&self) -> SleepCounts {
+        self.sleep.as_ref().map(|s| s.counts).unwrap_or_default()
+    }
+
+    /// Whether grain `g` (internal number) is asleep.
+    pub fn is_asleep(&self, g: usize) -> bool {
+        self.sleep.as_ref().is_some_and(|s| s.awake[g] == 0.0)
     }
 
     /// Changes α and α_r per disc (recomputes the grains' drag and the
@@ -312,7 +350,11 @@ impl World {
 
     /// Deactivates the wall called `name`; it exerts no force from the next
     /// force evaluation on.
+    /// Every sleeper wakes.
     pub fn remove_wall(&mut self, name: &str) {
+        if let Some(s) = &mut self.sleep {
+            s.wake_all();
+        }
         let released = self.wall_elastic_energy(Some(name));
         self.dissipated.wall_removal += released;
         for (k, w) in self.walls.iter_mut().enumerate() {
@@ -432,6 +474,9 @@ impl World {
         grains::permute(&mut self.wall_roll, &b.disc_order, &mut b.walls);
         grains::permute(grain_id, &b.grain_order, &mut b.ids);
         grains::permute(disc_id, &b.disc_order, &mut b.ids);
+        if let Some(s) = &mut self.sleep {
+            s.permute(&b.grain_order);
+        }
         invert(&b.disc_order, &mut b.inverse);
         self.list.renumber(&b.inverse);
         self.refresh_state();
@@ -489,6 +534,11 @@ impl World {
         if rebuilt {
             self.rebuild_list(FRICTION || ROLLING);
         }
+        if let Some(s) = &mut self.sleep
+            && s.stale
+        {
+            s.refresh(&self.list, &self.discs.grain);
+        }
         let t2 = Instant::now();
         let totals = self.forces_impl::<L, FRICTION, ROLLING, DRAG, true, WORK>(step);
         if WORK {
@@ -498,6 +548,15 @@ impl World {
             d.rolling += totals.check.work.rolling;
             d.tangential_damping += totals.check.work.tangential_damping;
             d.drag += drag_work;
+            d.sleep += totals.sleep.energy;
+        }
+        if let Some(s) = &mut self.sleep {
+            let t = totals.sleep;
+            s.counts.asleep = t.asleep as usize;
+            s.counts.asleep_grain_steps += t.asleep as u64;
+            s.counts.fell += t.fell as u64;
+            s.counts.woke += t.woke as u64;
+            s.stale |= t.fell > 0 || t.woke > 0;
         }
         let t3 = Instant::now();
         self.times.integration += t1 - t0;
@@ -538,6 +597,9 @@ impl World {
         let cross = self.list.cross_count();
         for b in &mut self.force_scratch {
             b.reserve(cross);
+        }
+        if let Some(s) = &mut self.sleep {
+            s.refresh(&self.list, &self.discs.grain);
         }
     }
 }

@@ -4,6 +4,7 @@
 //! thread team in chunks of fixed size (`crate::par`).
 
 use super::*;
+use crate::engine::sleep::{Coverage, Flags, update_chunk};
 
 impl World {
     /// First kick and drift of every grain (MODEL.md §4); single-disc
@@ -23,6 +24,13 @@ impl World {
         let kick = &self.kick;
         let (ref_x, ref_y) = self.list.reference_positions();
         let measure = pack && ref_x.len() == n;
+        // With sleepers: 1 for an awake grain, 0 for a sleeper (kept at rest:
+        // its velocities +0, selected rather than multiplied, which could give −0).
+        let awake = self
+            .sleep
+            .as_ref()
+            .filter(|s| s.counts.asleep > 0)
+            .map(|s| &s.awake[..]);
         // Per chunk: (largest displacement², energy drag dissipated).
         let mut moved = [(0.0, 0.0); 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
@@ -48,13 +56,29 @@ impl World {
                 &mut vy[..len],
                 &mut w[..len],
             );
-            for k in 0..len {
-                vx[k] = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
-                vy[k] = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
-                w[k] = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
-                x[k] += dt * vx[k];
-                y[k] += dt * vy[k];
-                th[k] += dt * w[k];
+            if let Some(awake) = awake {
+                let a = &awake[r.clone()][..len];
+                for k in 0..len {
+                    let awake = a[k] > 0.0;
+                    let v = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
+                    vx[k] = if awake { v } else { 0.0 };
+                    let v = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
+                    vy[k] = if awake { v } else { 0.0 };
+                    let v = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
+                    w[k] = if awake { v } else { 0.0 };
+                    x[k] += dt * vx[k];
+                    y[k] += dt * vy[k];
+                    th[k] += dt * w[k];
+                }
+            } else {
+                for k in 0..len {
+                    vx[k] = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
+                    vy[k] = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
+                    w[k] = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
+                    x[k] += dt * vx[k];
+                    y[k] += dt * vy[k];
+                    th[k] += dt * w[k];
+                }
             }
             let drag_work = if DRAG && WORK {
                 let (ddt, rdt) = (&kick.drag_dt[r.clone()][..len], &kick.rot_drag_dt[r.clone()][..len]);
@@ -175,12 +199,13 @@ impl World {
             Shared::new(&mut self.force_scratch),
         );
         let list = &self.list;
+        let sleep = self.sleep.as_ref().map(|s| &s.flags);
         for_each_share(
             &mut self.disc_shares,
             n_discs,
             DISCS_PER_BLOCK,
             &mut self.pair_checks,
-            |discs, share| pair_block::<L, FRICTION, ROLLING, WORK>(&step, (state, list), &sums, discs, share),
+            |discs, share| pair_block::<L, FRICTION, ROLLING, WORK>(&step, (state, list, sleep), &sums, discs, share),
         );
         if FRICTION {
             self.list.advance_springs(&mut self.next_springs);
@@ -226,6 +251,21 @@ impl World {
         let list = &self.list;
         let g = &mut self.grains;
         let n = g.len();
+        // With sleep: the flags, and each grain's sleep state (written per chunk).
+        let (sleep, sleepers) = match &mut self.sleep {
+            Some(s) => (
+                Some(&s.flags),
+                Some((
+                    (s.params, s.window_steps, s.params.wake_fraction * gx.hypot(gy)),
+                    (
+                        Shared::new(&mut s.awake),
+                        Shared::new(&mut s.quiet),
+                        Shared::new(&mut s.held),
+                    ),
+                )),
+            ),
+            None => (None, None),
+        };
         let force = SharedTriple::new(&mut g.fx, &mut g.fy, &mut g.torque);
         let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
         let swall = (Shared::new(&mut self.wall_xi), Shared::new(&mut self.wall_roll));
@@ -239,7 +279,26 @@ impl World {
             &mut self.block_totals,
             |r, share| {
                 let pair_check =
-                    pair_block::<L, FRICTION, ROLLING, WORK>(&step, (state, list), &sums, r.clone(), share);
+                    pair_block::<L, FRICTION, ROLLING, WORK>(&step, (state, list, sleep), &sums, r.clone(), share);
+                if let Some(flags) = sleep
+                    && flags.coverage(r.start / DISCS_PER_BLOCK) == Coverage::None
+                {
+                    // Sleepers with no awake neighbour: nothing to move or
+                    // to wake; the sums some of their pairs left are dropped.
+                    // SAFETY: as below.
+                    for p in unsafe { spending.range(r.clone()) } {
+                        *p = PendingSum::default();
+                    }
+                    let asleep = r.len() as u32;
+                    let t = GrainTotals {
+                        sleep: SleepSums {
+                            asleep,
+                            ..SleepSums::default()
+                        },
+                        ..GrainTotals::default()
+                    };
+                    return (pair_check, t);
+                }
                 // SAFETY: chunks are disjoint ranges of 0..n (grain = disc here),
                 // and the block pass's sums are no longer borrowed.
                 let ((fx, fy, tq), (vx, vy, w), wall_xi, pending) = unsafe {
@@ -269,7 +328,7 @@ impl World {
                 let (fx, fy, tq, vx, vy, w) = (
                     &mut fx[..len],
                     &mut fy[..len],
-                    &tq[..len],
+                    &mut tq[..len],
                     &mut vx[..len],
                     &mut vy[..len],
                     &mut w[..len],
@@ -280,7 +339,7 @@ impl World {
                 );
                 let (hi, ra) = (
                     &kick.half_dt_over_inertia[r.clone()][..len],
-                    &kick.rot_drag_after[r][..len],
+                    &kick.rot_drag_after[r.clone()][..len],
                 );
                 // Gravity and the second kick (a vectorized loop), then the
                 // kinetic sums.
@@ -292,6 +351,20 @@ impl World {
                         vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm[k], da[k]);
                         w[k] = second_kick::<DRAG>(w[k], tq[k], hi[k], ra[k]);
                     }
+                }
+                if KICK && let (Some(flags), Some(((params, window, unit), (sa, sq, sh)))) = (sleep, &sleepers) {
+                    // SAFETY: as above.
+                    let (awake, quiet, held) =
+                        unsafe { (sa.range(r.clone()), sq.range(r.clone()), sh.range(r.clone())) };
+                    t.sleep = update_chunk(
+                        params,
+                        *window,
+                        *unit,
+                        (mass, inertia, reach),
+                        (fx, fy, tq),
+                        (vx, vy, w),
+                        (awake, quiet, held, &flags.needs[r.clone()]),
+                    );
                 }
                 if KICK {
                     t.add_kinetic(kinetic_sums((mass, inertia, reach), (vx, vy, w)));
@@ -347,6 +420,17 @@ impl World {
         let velocity = SharedTriple::new(&mut g.vx, &mut g.vy, &mut g.omega);
         let (theta, mass, inertia, reach, first) = (&g.theta, &g.mass, &g.inertia, &g.reach, &g.first_disc);
         let kick = &self.kick;
+        let sleepers = self.sleep.as_mut().map(|s| {
+            (
+                (s.params, s.window_steps, s.params.wake_fraction * gx.hypot(gy)),
+                (
+                    Shared::new(&mut s.awake),
+                    Shared::new(&mut s.quiet),
+                    Shared::new(&mut s.held),
+                ),
+                &s.flags.needs,
+            )
+        });
         for_each_share(
             &mut self.grain_shares,
             n,
@@ -377,8 +461,22 @@ impl World {
                         w[k] = second_kick::<DRAG>(w[k], tq[k], hi, ra);
                     }
                 }
+                let body = (&mass[r.clone()], &inertia[r.clone()], &reach[r.clone()]);
+                if KICK && let Some(((params, window, unit), (sa, sq, sh), needs)) = &sleepers {
+                    // SAFETY: as above.
+                    let (awake, quiet, held) =
+                        unsafe { (sa.range(r.clone()), sq.range(r.clone()), sh.range(r.clone())) };
+                    t.sleep = update_chunk(
+                        params,
+                        *window,
+                        *unit,
+                        body,
+                        (fx, fy, tq),
+                        (vx, vy, w),
+                        (awake, quiet, held, &needs[r.clone()]),
+                    );
+                }
                 if KICK {
-                    let body = (&mass[r.clone()], &inertia[r.clone()], &reach[r.clone()]);
                     t.add_kinetic(kinetic_sums(body, (vx, vy, w)));
                 }
                 t
@@ -399,17 +497,19 @@ impl World {
 /// later share: the pairs reaching into the share from an earlier one
 /// first, see [`boundary_pass`]): forces summed into `pending`, new springs
 /// into the list's second buffers. `sums` are ((new springs, new rolling
-/// springs), per-disc sums, per-thread force scratch).
+/// springs), per-disc sums, per-thread force scratch). With sleepers, only
+/// the pairs of the discs [`Flags::computed`] marks are computed, run by
+/// run of such discs; the others' springs are held (copied to the second
+/// buffers).
 #[inline(always)]
 fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WORK: bool>(
     step: &ContactStep<L>,
-    (state, list): (&[DiscState], &NeighbourList),
+    (state, list, sleep): (&[DiscState], &NeighbourList, Option<&Flags>),
     ((sxi_next, sroll_next), spending, sscratch): &NextSprings,
     discs: Range<usize>,
     share: &Share,
 ) -> ContactTotals {
     let (k, share) = (share.index, share.items.clone());
-    let pairs = list.pairs_of(discs.clone());
     // SAFETY: the blocks of a share run in order on one thread, each taking
     // the sums from its first disc to the share's end (so two live ranges
     // never overlap); shares, the blocks' pair ranges and the threads'
@@ -419,22 +519,45 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WO
     if k > 0 && discs.start == share.start {
         boundary_pass::<L, FRICTION, ROLLING>(step, state, list, share, scratch, pending);
     }
-    let springs = PairSprings {
-        pairs: &list.pairs[pairs.clone()],
-        xi: &list.xi[pairs.clone()],
-        xi_next: unsafe { sxi_next.range(pairs.clone()) },
-        roll: if ROLLING && list.rolling {
-            &list.roll[pairs.clone()]
-        } else {
-            &[]
-        },
-        roll_next: if ROLLING && list.rolling {
-            unsafe { sroll_next.range(pairs) }
-        } else {
-            &mut []
-        },
+    let rolls = ROLLING && list.rolling;
+    let mut run = |run: Range<usize>, pending: &mut [PendingSum]| {
+        let pairs = list.pairs_of(run.clone());
+        let springs = PairSprings {
+            pairs: &list.pairs[pairs.clone()],
+            xi: &list.xi[pairs.clone()],
+            // SAFETY: as above (the runs of a block are disjoint).
+            xi_next: unsafe { sxi_next.range(pairs.clone()) },
+            roll: if rolls { &list.roll[pairs.clone()] } else { &[] },
+            roll_next: if rolls {
+                unsafe { sroll_next.range(pairs) }
+            } else {
+                &mut []
+            },
+        };
+        block_pass::<L, FRICTION, ROLLING, WORK>(step, state, springs, (run.start, pending), &mut scratch.batch)
     };
-    block_pass::<L, FRICTION, ROLLING, WORK>(step, state, springs, (discs.start, pending), &mut scratch.batch)
+    let coverage = sleep.map_or(Coverage::All, |s| s.coverage(discs.start / DISCS_PER_BLOCK));
+    let Some(sleep) = sleep.filter(|_| coverage != Coverage::All) else {
+        return run(discs, pending);
+    };
+    let mut totals = ContactTotals::default();
+    let mut d = discs.start;
+    while d < discs.end {
+        let on = sleep.computed[d];
+        let end = (d..discs.end).find(|&e| sleep.computed[e] != on).unwrap_or(discs.end);
+        if on {
+            totals = totals.merge(run(d..end, &mut pending[d - discs.start..]));
+        } else {
+            let pairs = list.pairs_of(d..end);
+            // SAFETY: as above.
+            unsafe { sxi_next.range(pairs.clone()) }.copy_from_slice(&list.xi[pairs.clone()]);
+            if rolls {
+                unsafe { sroll_next.range(pairs.clone()) }.copy_from_slice(&list.roll[pairs]);
+            }
+        }
+        d = end;
+    }
+    totals
 }
 
 /// What [`pair_block`]s share: the new springs and rolling springs of the

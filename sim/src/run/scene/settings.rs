@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::engine::rest::{Criterion, CriterionKind};
+use crate::engine::sleep::SleepParams;
 use crate::model::contact::law::{Law, LawConstants, LawKind};
 use crate::model::contact::{ContactParams, RollingModel, RollingParams, rolling};
 use crate::model::grains::MassShape;
@@ -227,6 +228,8 @@ pub struct Integration {
     pub steps_per_period: Option<f64>,
     /// Neighbour-list skin (length).
     pub skin: f64,
+    /// Sleeping grains (off by default).
+    pub sleep: SleepSettings,
 }
 
 impl Default for Integration {
@@ -235,7 +238,55 @@ impl Default for Integration {
             dt: None,
             steps_per_period: None,
             skin: 0.2,
+            sleep: SleepSettings::default(),
         }
+    }
+}
+
+/// Sleeping grains (`[integration.sleep]`, see `engine::sleep`): a grain
+/// whose speed and spin stay at or below the thresholds for the window is
+/// not moved, and pairs of sleepers are not computed, until a neighbour's
+/// push or a new contact changes its force by more than `wake_force` of its
+/// weight. Removing the walls wakes every grain.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SleepSettings {
+    pub enabled: bool,
+    /// |V| threshold, in units of sqrt(g·d̄).
+    pub speed: f64,
+    /// |ω|·reach threshold (reach: the grain's farthest disc edge from its
+    /// centre), in units of sqrt(g·d̄).
+    pub angular_speed: f64,
+    /// How long a grain must stay below both to fall asleep (time).
+    pub window: f64,
+    /// The change of force (in units of the grain's weight M·g; torque in
+    /// M·g·reach) that wakes a sleeper.
+    pub wake_force: f64,
+}
+
+impl Default for SleepSettings {
+    fn default() -> Self {
+        SleepSettings {
+            enabled: false,
+            speed: 1e-2,
+            angular_speed: 1e-2,
+            window: 0.5,
+            wake_force: 0.1,
+        }
+    }
+}
+
+impl SleepSettings {
+    /// The engine's parameters for gravity `gravity` and mean diameter
+    /// `mean_diameter`, when enabled.
+    pub fn params(&self, gravity: f64, mean_diameter: f64) -> Option<SleepParams> {
+        let unit = (gravity * mean_diameter).sqrt();
+        self.enabled.then_some(SleepParams {
+            speed: self.speed * unit,
+            spin: self.angular_speed * unit,
+            window: self.window,
+            wake_fraction: self.wake_force,
+        })
     }
 }
 
@@ -274,7 +325,8 @@ impl Default for PhaseSettings {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RestSettings {
-    /// `robust` (default) or `study`.
+    /// `robust` (default), `study`, or `asleep` (every grain asleep: needs
+    /// `integration.sleep.enabled`).
     pub criterion: CriterionKind,
     /// Robust: kinetic energy per grain, in units of M̄·g·d̄.
     pub kinetic_energy: f64,
@@ -310,6 +362,7 @@ impl RestSettings {
             CriterionKind::Study => Criterion::Study {
                 tolerance: self.study_tolerance,
             },
+            CriterionKind::Asleep => Criterion::Asleep,
         }
     }
 }

@@ -24,6 +24,26 @@ impl Scene {
             ("contact.rolling.friction", c.rolling.friction, Range::NonNegative),
             ("column.half_width", self.column.half_width, Range::Positive),
             ("integration.skin", self.integration.skin, Range::Positive),
+            (
+                "integration.sleep.speed",
+                self.integration.sleep.speed,
+                Range::NonNegative,
+            ),
+            (
+                "integration.sleep.angular_speed",
+                self.integration.sleep.angular_speed,
+                Range::NonNegative,
+            ),
+            (
+                "integration.sleep.window",
+                self.integration.sleep.window,
+                Range::Positive,
+            ),
+            (
+                "integration.sleep.wake_force",
+                self.integration.sleep.wake_force,
+                Range::Positive,
+            ),
             ("preparation.min_time", self.preparation.min_time, Range::NonNegative),
             ("preparation.max_time", self.preparation.max_time, Range::Positive),
             ("collapse.min_time", self.collapse.min_time, Range::NonNegative),
@@ -105,6 +125,12 @@ impl Scene {
                     ),
                 ));
             }
+        }
+        if self.rest.criterion == crate::engine::rest::CriterionKind::Asleep && !self.integration.sleep.enabled {
+            return Err((
+                "rest.criterion".into(),
+                "\"asleep\" needs sleeping grains: set integration.sleep.enabled = true (or choose \"robust\")".into(),
+            ));
         }
         if c.rolling.model != super::settings::RollingKind::None && c.rolling.friction <= 0.0 {
             return Err((
