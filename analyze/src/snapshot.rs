@@ -22,6 +22,8 @@ pub enum Colour {
     Grain,
     /// Static grains grey-blue, flowing grains orange (see `analyze failure`).
     Motion,
+    /// Sleeping grains grey-blue, awake grains orange (runs with `integration.sleep`).
+    Sleep,
 }
 
 /// A polyline drawn over a picture, in (x, y) of the run (L).
@@ -41,6 +43,8 @@ pub enum Key {
     Grain,
     /// Static against flowing.
     Motion,
+    /// Asleep against awake, and how many sleep.
+    Sleep { asleep: usize },
 }
 
 /// The colour of every disc of frame `k` of `rec`, and the key to them.
@@ -75,7 +79,36 @@ pub fn disc_colours(rec: &Recording, k: usize, colour: Colour) -> anyhow::Result
             let is_static = crate::motion::classify(rec, k, scale, crate::motion::Thresholds::default())?;
             (motion_colours(rec, &is_static), Key::Motion)
         }
+        Colour::Sleep => {
+            let asleep = sleepers(rec, k)?;
+            let count = asleep.iter().filter(|&&a| a).count();
+            (motion_colours(rec, &asleep), Key::Sleep { asleep: count })
+        }
     })
+}
+
+/// Which grains sleep at frame `k`: none when the frame counts no sleepers
+/// (`observables/sleeping`), otherwise those whose recorded velocity and
+/// angular velocity are exactly zero, as a sleeper's are (an awake grain's
+/// are not: its kicks move it off zero). Fails when the two disagree.
+pub fn sleepers(rec: &Recording, k: usize) -> anyhow::Result<Vec<bool>> {
+    let counted = rec.frame(k, false)?.observables.sleeping as usize;
+    let g = rec.statics.grains();
+    if counted == 0 {
+        return Ok(vec![false; g]);
+    }
+    let v = rec.grain_values("velocity", k)?;
+    let w = rec.grain_values("angular_velocity", k)?;
+    let asleep: Vec<bool> = (0..g)
+        .map(|i| v[2 * i] == 0.0 && v[2 * i + 1] == 0.0 && w[i] == 0.0)
+        .collect();
+    let found = asleep.iter().filter(|&&a| a).count();
+    anyhow::ensure!(
+        found == counted,
+        "{}: frame {k} counts {counted} sleeping grains, but {found} have zero velocities",
+        rec.path().display()
+    );
+    Ok(asleep)
 }
 
 /// The force chains of one frame: a segment per contact pushing with
@@ -441,12 +474,16 @@ where
         Key::Grain => {
             text("colours: one per grain".into(), 10, top + 12).map_err(&err)?;
         }
-        Key::Motion => {
-            for (n, (c, name)) in [(STATIC, "static"), (FLOWING, "flowing")].into_iter().enumerate() {
+        Key::Motion | Key::Sleep { .. } => {
+            let names = match pic.key {
+                Key::Sleep { asleep } => [format!("asleep ({asleep})"), "awake".to_string()],
+                _ => ["static".to_string(), "flowing".to_string()],
+            };
+            for (n, (c, name)) in [STATIC, FLOWING].into_iter().zip(names).enumerate() {
                 let x = 10 + 150 * n as i32;
                 root.draw(&Circle::new((x + 8, top + 18), 8, c.filled()))
                     .map_err(&err)?;
-                text(name.into(), x + 22, top + 10).map_err(&err)?;
+                text(name, x + 22, top + 10).map_err(&err)?;
             }
         }
     }
