@@ -17,19 +17,25 @@ fn budget(w: &World) -> f64 {
     w.measure_kinetic().kinetic() + w.gravitational_energy() + w.elastic_energy() + w.dissipated.total()
 }
 
-/// The 120-disc pile of the resting-pile test, with `extra` settings.
-fn pile(extra: &[&str]) -> Column {
-    let mut overrides = vec!["integration.sleep.enabled=true".to_string()];
-    overrides.extend(extra.iter().map(|s| s.to_string()));
-    let scene = Scene::parse(
-        "seed = 3\n[column]\ngrains = 120\nhalf_width = 4.0\n",
-        "sleeping pile",
-        &overrides,
-    )
-    .unwrap();
-    let mut column = Column::new(scene).unwrap();
+/// The column of scene text `scene` with `first` then `extra` settings,
+/// its work tracked.
+fn column(scene: &str, first: &str, extra: &[&str]) -> Column {
+    let overrides: Vec<String> = std::iter::once(first)
+        .chain(extra.iter().copied())
+        .map(String::from)
+        .collect();
+    let mut column = Column::new(Scene::parse(scene, "sleep test", &overrides).unwrap()).unwrap();
     column.world.set_work_tracking(true);
     column
+}
+
+/// The 120-disc pile of the resting-pile test with sleep, and `extra` settings.
+fn pile(extra: &[&str]) -> Column {
+    column(
+        "seed = 3\n[column]\ngrains = 120\nhalf_width = 4.0\n",
+        "integration.sleep.enabled=true",
+        extra,
+    )
 }
 
 /// Watches a preparation: the first time every grain is asleep, the grain
@@ -237,15 +243,11 @@ fn a_disc_dropped_on_a_sleeping_pile_wakes_what_it_reaches_and_the_pile_sleeps_a
 /// The final grain state of a short collapse of the 200-grain demo column
 /// (prepared to rest, collapsed for 3 time units) with `extra`.
 fn short_collapse(extra: &[&str]) -> (u64, sim::engine::sleep::SleepCounts) {
-    let mut overrides = vec!["collapse.duration=3".to_string()];
-    overrides.extend(extra.iter().map(|s| s.to_string()));
-    let scene = Scene::parse(
+    let mut column = column(
         "seed = 1\n[column]\ngrains = 200\nhalf_width = 5.0\n",
-        "short collapse",
-        &overrides,
-    )
-    .unwrap();
-    let mut column = Column::new(scene).unwrap();
+        "collapse.duration=3",
+        extra,
+    );
     column.run(&mut Silent).unwrap();
     (checksum::state(&column.world), column.world.sleep_counts())
 }
