@@ -29,12 +29,15 @@ fn column(scene: &str, first: &str, extra: &[&str]) -> Column {
     column
 }
 
-/// The 120-disc pile of the resting-pile test with sleep, and `extra` settings.
+/// The 120-disc pile of the resting-pile test with sleep (thresholds 10⁻²:
+/// it falls asleep within the preparation), and `extra` settings.
 fn pile(extra: &[&str]) -> Column {
+    let sleep = ["integration.sleep.speed=1e-2", "integration.sleep.angular_speed=1e-2"];
+    let extra: Vec<&str> = sleep.iter().chain(extra).copied().collect();
     column(
         "seed = 3\n[column]\ngrains = 120\nhalf_width = 4.0\n",
         "integration.sleep.enabled=true",
-        extra,
+        &extra,
     )
 }
 
@@ -116,7 +119,7 @@ fn a_settled_pile_falls_asleep_and_stays_where_it_was_to_the_bit() {
     assert!((watch.closure - without.closure).abs() < 1e-3);
 }
 
-/// The default sleep of the scene, in physical units, for the 120-disc pile.
+/// The pile's sleep settings, in physical units.
 fn params(column: &Column) -> SleepParams {
     let s = &column.scene.integration.sleep;
     s.params(column.scene.material.gravity, column.scene.material.diameter_mean)

@@ -268,8 +268,9 @@ impl Default for SleepSettings {
     fn default() -> Self {
         SleepSettings {
             enabled: false,
-            speed: 1e-2,
-            angular_speed: 1e-2,
+            // Chosen by bench/sleep_precision.sh (docs/PERFORMANCE.md, "Sleep against precision").
+            speed: 1e-3,
+            angular_speed: 1e-3,
             window: 0.5,
             wake_force: 0.1,
         }
