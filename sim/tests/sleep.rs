@@ -183,17 +183,19 @@ fn drop_on_pile(sleep: bool) -> Drop {
     let n = specs.len();
     let (mut deepest, mut most_awake, mut asleep_before, mut asleep_again) = (0.0f64, 0, false, None);
     let mut landed = false;
+    // The dropped disc's internal number (renumbering moves it).
+    let internal = |w: &World| {
+        w.numbering()
+            .grain_id
+            .iter()
+            .position(|&g| g as usize == dropped)
+            .unwrap()
+    };
     while w.time < 15.0 {
         w.step().unwrap();
         deepest = deepest.max(deepest_overlap(&w));
         let asleep = w.sleep_counts().asleep;
-        let id = w
-            .numbering()
-            .grain_id
-            .iter()
-            .position(|&g| g as usize == dropped)
-            .unwrap();
-        landed |= w.grains.y[id] - 0.3 < top + 0.05;
+        landed |= w.grains.y[internal(&w)] - 0.3 < top + 0.05;
         if !landed {
             asleep_before |= asleep == n - 1;
         } else {
@@ -203,12 +205,7 @@ fn drop_on_pile(sleep: bool) -> Drop {
             }
         }
     }
-    let id = w
-        .numbering()
-        .grain_id
-        .iter()
-        .position(|&g| g as usize == dropped)
-        .unwrap();
+    let id = internal(&w);
     Drop {
         deepest,
         most_awake,
