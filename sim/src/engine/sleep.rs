@@ -16,6 +16,8 @@
 //! The kinetic energy a grain holds when it falls asleep is taken out of the
 //! budget as its own dissipated term ([`super::world::DissipatedEnergy::sleep`]).
 
+use std::ops::Range;
+
 use crate::engine::neighbour::{DISCS_PER_BLOCK, NeighbourList};
 use crate::model::grains::permute;
 
@@ -209,19 +211,35 @@ impl Flags {
     }
 }
 
+/// The maximal runs of equal `key` over 0..len, in order: (run, key).
+#[inline(always)]
+pub(crate) fn runs(len: usize, key: impl Fn(usize) -> bool) -> impl Iterator<Item = (Range<usize>, bool)> {
+    let mut start = 0;
+    std::iter::from_fn(move || {
+        (start < len).then(|| {
+            let on = key(start);
+            let end = (start + 1..len).find(|&e| key(e) != on).unwrap_or(len);
+            let run = start..end;
+            start = end;
+            (run, on)
+        })
+    })
+}
+
 /// One chunk's sleep state: awake, quiet steps and held force (written),
 /// and whether each grain's force is whole.
 pub(crate) type ChunkState<'a> = (&'a mut [f64], &'a mut [u32], &'a mut [[f64; 3]], &'a [bool]);
 
 /// One chunk of grains after the second kick: awake grains count their
 /// quiet steps and fall asleep after the window (their kinetic energy into
-/// the sums, their velocities zero, their force held); a sleeper whose
-/// force is whole (`needs`) wakes when it departs from the held one by more
-/// than the fraction of its weight, keeping the velocity the kick gave it
-/// from rest; every other sleeper's velocities are set back to zero, and
-/// one whose force is not whole (some of its held pairs not computed)
-/// gets its held force back. `weight_unit` is |g|·wake_fraction. Slices
-/// are the chunk's own.
+/// the sums, their velocities zero, their force held, their quiet count
+/// left nonzero as the mark of a grain whose packed state still moves); a
+/// sleeper whose force is whole (`needs`) wakes when it departs from the
+/// held one by more than the fraction of its weight, keeping the velocity
+/// the kick gave it from rest, or else has its velocities set back to zero;
+/// every other sleeper gets its held force back and zero velocities (which
+/// single-disc grains, not kicked, have already). `weight_unit` is |g|·wake_fraction. Slices are the chunk's
+/// own.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn update_chunk(
@@ -235,26 +253,34 @@ pub(crate) fn update_chunk(
 ) -> SleepSums {
     let (speed2, spin2) = (params.speed * params.speed, params.spin * params.spin);
     let mut s = SleepSums::default();
-    for k in 0..vx.len() {
-        if awake[k] > 0.0 {
-            let v2 = vx[k] * vx[k] + vy[k] * vy[k];
-            let spin = w[k] * reach[k];
-            if v2 <= speed2 && spin * spin <= spin2 {
-                quiet[k] += 1;
-            } else {
-                quiet[k] = 0;
-            }
-            if quiet[k] >= window_steps {
-                s.energy += 0.5 * mass[k] * v2 + 0.5 * inertia[k] * w[k] * w[k];
+    for (run, on) in runs(vx.len(), |k| needs[k]) {
+        if !on {
+            for k in run.clone() {
+                [fx[k], fy[k], tq[k]] = held[k];
                 (vx[k], vy[k], w[k]) = (0.0, 0.0, 0.0);
-                awake[k] = 0.0;
-                held[k] = [fx[k], fy[k], tq[k]];
-                s.fell += 1;
-                s.asleep += 1;
             }
+            s.asleep += run.len() as u32;
             continue;
         }
-        if needs[k] {
+        for k in run {
+            if awake[k] > 0.0 {
+                let v2 = vx[k] * vx[k] + vy[k] * vy[k];
+                let spin = w[k] * reach[k];
+                if v2 <= speed2 && spin * spin <= spin2 {
+                    quiet[k] += 1;
+                } else {
+                    quiet[k] = 0;
+                }
+                if quiet[k] >= window_steps {
+                    s.energy += 0.5 * mass[k] * v2 + 0.5 * inertia[k] * w[k] * w[k];
+                    (vx[k], vy[k], w[k]) = (0.0, 0.0, 0.0);
+                    awake[k] = 0.0;
+                    held[k] = [fx[k], fy[k], tq[k]];
+                    s.fell += 1;
+                    s.asleep += 1;
+                }
+                continue;
+            }
             let limit = weight_unit * mass[k];
             let (dx, dy, dt) = (fx[k] - held[k][0], fy[k] - held[k][1], tq[k] - held[k][2]);
             if dx * dx + dy * dy > limit * limit || dt.abs() > limit * reach[k] {
@@ -263,11 +289,36 @@ pub(crate) fn update_chunk(
                 s.woke += 1;
                 continue;
             }
-        } else {
-            [fx[k], fy[k], tq[k]] = held[k];
+            (vx[k], vy[k], w[k]) = (0.0, 0.0, 0.0);
+            s.asleep += 1;
         }
-        (vx[k], vy[k], w[k]) = (0.0, 0.0, 0.0);
-        s.asleep += 1;
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The runs cover 0..len in order, each maximal (its key differs from
+    /// the next run's) and of one key throughout.
+    #[test]
+    fn runs_are_maximal_and_cover_the_range() {
+        let keys = [true, true, false, true, false, false, false, true];
+        for len in 0..=keys.len() {
+            let found: Vec<_> = runs(len, |k| keys[k]).collect();
+            let mut next = 0;
+            for (i, (run, on)) in found.iter().enumerate() {
+                assert_eq!(run.start, next, "run {i} of {len} starts where the last ended");
+                assert!(!run.is_empty() && run.clone().all(|k| keys[k] == *on), "run {i} of {len}");
+                if let Some((_, following)) = found.get(i + 1) {
+                    assert_ne!(on, following, "runs {i} and {} of {len} are maximal", i + 1);
+                }
+                next = run.end;
+            }
+            assert_eq!(next, len, "the runs of {len} cover it");
+        }
+        let lengths: Vec<_> = runs(keys.len(), |k| keys[k]).map(|(r, on)| (r.len(), on)).collect();
+        assert_eq!(lengths, [(2, true), (1, false), (1, true), (3, false), (1, true)]);
+    }
 }

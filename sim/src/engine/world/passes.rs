@@ -4,7 +4,7 @@
 //! thread team in chunks of fixed size (`crate::par`).
 
 use super::*;
-use crate::engine::sleep::{Coverage, Flags, update_chunk};
+use crate::engine::sleep::{Coverage, Flags, runs, update_chunk};
 
 impl World {
     /// First kick and drift of every grain (MODEL.md §4); single-disc
@@ -24,13 +24,13 @@ impl World {
         let kick = &self.kick;
         let (ref_x, ref_y) = self.list.reference_positions();
         let measure = pack && ref_x.len() == n;
-        // With sleepers: 1 for an awake grain, 0 for a sleeper (kept at rest:
-        // its velocities +0, selected rather than multiplied, which could give −0).
-        let awake = self
+        // With sleepers: who is awake, and the marks of the grains that fell
+        // asleep in the last step (see below).
+        let sleepers = self
             .sleep
-            .as_ref()
+            .as_mut()
             .filter(|s| s.counts.asleep > 0)
-            .map(|s| &s.awake[..]);
+            .map(|s| (&s.awake[..], Shared::new(&mut s.quiet)));
         // Per chunk: (largest displacement², energy drag dissipated).
         let mut moved = [(0.0, 0.0); 64];
         let chunk = n.div_ceil(moved.len()).max(GRAIN_CHUNK);
@@ -39,59 +39,58 @@ impl World {
             let ((x, y, th), (vx, vy, w)) = unsafe { (position.range(r.clone()), velocity.range(r.clone())) };
             // Every slice cut to the chunk, indexed by k < len: no bounds checks.
             let len = r.len();
-            let (fx, fy, tq) = (&fx[r.clone()][..len], &fy[r.clone()][..len], &tq[r.clone()][..len]);
-            let (hm, db) = (
-                &kick.half_dt_over_mass[r.clone()][..len],
-                &kick.drag_before[r.clone()][..len],
-            );
-            let (hi, rb) = (
-                &kick.half_dt_over_inertia[r.clone()][..len],
-                &kick.rot_drag_before[r.clone()][..len],
-            );
-            let (x, y, th, vx, vy, w) = (
-                &mut x[..len],
-                &mut y[..len],
-                &mut th[..len],
-                &mut vx[..len],
-                &mut vy[..len],
-                &mut w[..len],
-            );
-            if let Some(awake) = awake {
-                let a = &awake[r.clone()][..len];
-                for k in 0..len {
-                    let awake = a[k] > 0.0;
-                    let v = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
-                    vx[k] = if awake { v } else { 0.0 };
-                    let v = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
-                    vy[k] = if awake { v } else { 0.0 };
-                    let v = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
-                    w[k] = if awake { v } else { 0.0 };
-                    x[k] += dt * vx[k];
-                    y[k] += dt * vy[k];
-                    th[k] += dt * w[k];
+            let mut c = ChunkMotion {
+                position: (&mut x[..len], &mut y[..len], &mut th[..len]),
+                velocity: (&mut vx[..len], &mut vy[..len], &mut w[..len]),
+                force: (&fx[r.clone()][..len], &fy[r.clone()][..len], &tq[r.clone()][..len]),
+                half_dt_over: (
+                    &kick.half_dt_over_mass[r.clone()][..len],
+                    &kick.half_dt_over_inertia[r.clone()][..len],
+                ),
+                drag_before: (
+                    &kick.drag_before[r.clone()][..len],
+                    &kick.rot_drag_before[r.clone()][..len],
+                ),
+                // SAFETY: as above (grain i is disc i when packing).
+                state: pack.then(|| unsafe { &mut sstate.range(r.clone())[..len] }),
+                radius: &radius[r.clone()][..len],
+            };
+            match &sleepers {
+                None => {
+                    c.kick_drift::<DRAG>(dt, 0..len);
+                    c.pack(0..len);
                 }
-            } else {
-                for k in 0..len {
-                    vx[k] = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
-                    vy[k] = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
-                    w[k] = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
-                    x[k] += dt * vx[k];
-                    y[k] += dt * vy[k];
-                    th[k] += dt * w[k];
+                Some((awake, quiet)) => {
+                    // Sleepers are at rest (velocities +0, which the kick and
+                    // drift would keep): only the awake runs move. A grain that
+                    // fell asleep in the last step is marked by its quiet count
+                    // (nonzero only then, see `update_chunk`): its packed state
+                    // still has the velocity it had, and is packed once more.
+                    let a = &awake[r.clone()][..len];
+                    // SAFETY: as above.
+                    let q = unsafe { &mut quiet.range(r.clone())[..len] };
+                    for (run, on) in runs(len, |k| a[k] > 0.0) {
+                        if on {
+                            c.kick_drift::<DRAG>(dt, run.clone());
+                            c.pack(run);
+                        } else if pack {
+                            for k in run {
+                                if q[k] != 0 {
+                                    c.pack(k..k + 1);
+                                    q[k] = 0;
+                                }
+                            }
+                        }
+                    }
                 }
             }
+            let ((x, y, _), (vx, vy, w)) = (c.position, c.velocity);
             let drag_work = if DRAG && WORK {
                 let (ddt, rdt) = (&kick.drag_dt[r.clone()][..len], &kick.rot_drag_dt[r.clone()][..len]);
                 drag_work_lanes(vx, vy, w, ddt, rdt)
             } else {
                 0.0
             };
-            if pack {
-                // SAFETY: as above (grain i is disc i here).
-                let state = unsafe { sstate.range(r.clone()) };
-                let (state, radius) = (&mut state[..len], &radius[r.clone()][..len]);
-                pack_states(state, (x, y), (vx, vy, w), radius);
-            }
             let displacement = if measure {
                 max_displacement_squared(x, y, &ref_x[r.clone()], &ref_y[r])
             } else {
@@ -309,16 +308,6 @@ impl World {
                         spending.range(r.clone()),
                     )
                 };
-                let mut t = GrainTotals {
-                    check: disc_forces::<L, FRICTION, ROLLING, WORK>(
-                        &step,
-                        walls,
-                        (r.clone(), pending),
-                        wall_xi,
-                        (&mut *fx, &mut *fy, &mut *tq),
-                    ),
-                    ..GrainTotals::default()
-                };
                 let len = r.len();
                 let (mass, inertia, reach) = (
                     &mass[r.clone()][..len],
@@ -341,15 +330,48 @@ impl World {
                     &kick.half_dt_over_inertia[r.clone()][..len],
                     &kick.rot_drag_after[r.clone()][..len],
                 );
-                // Gravity and the second kick (a vectorized loop), then the
-                // kinetic sums.
-                for k in 0..len {
-                    fx[k] += mass[k] * gx;
-                    fy[k] += mass[k] * gy;
-                    if KICK {
-                        vx[k] = second_kick::<DRAG>(vx[k], fx[k], hm[k], da[k]);
-                        vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm[k], da[k]);
-                        w[k] = second_kick::<DRAG>(w[k], tq[k], hi[k], ra[k]);
+                let mut t = GrainTotals::default();
+                // Walls, gravity and the second kick (a vectorized loop) of
+                // the grains `run` of the chunk.
+                let mut forces_and_kick = |run: Range<usize>, pending: &mut [PendingSum]| {
+                    let (fx, fy, tq) = (&mut fx[run.clone()], &mut fy[run.clone()], &mut tq[run.clone()]);
+                    let check = disc_forces::<L, FRICTION, ROLLING, WORK>(
+                        &step,
+                        walls,
+                        (r.start + run.start..r.start + run.end, pending),
+                        (&mut wall_xi.0[run.clone()], &mut wall_xi.1[run.clone()]),
+                        (&mut *fx, &mut *fy, &mut *tq),
+                    );
+                    let m = &mass[run.clone()];
+                    let (vx, vy, w) = (&mut vx[run.clone()], &mut vy[run.clone()], &mut w[run.clone()]);
+                    let (hm, da, hi, ra) = (&hm[run.clone()], &da[run.clone()], &hi[run.clone()], &ra[run]);
+                    for k in 0..fx.len() {
+                        fx[k] += m[k] * gx;
+                        fy[k] += m[k] * gy;
+                        if KICK {
+                            vx[k] = second_kick::<DRAG>(vx[k], fx[k], hm[k], da[k]);
+                            vy[k] = second_kick::<DRAG>(vy[k], fy[k], hm[k], da[k]);
+                            w[k] = second_kick::<DRAG>(w[k], tq[k], hi[k], ra[k]);
+                        }
+                    }
+                    check
+                };
+                match sleep.filter(|_| KICK) {
+                    None => t.check = forces_and_kick(0..len, pending),
+                    Some(flags) => {
+                        // Sleepers that do not need their force (no awake
+                        // neighbour) are not moved, their wall springs are
+                        // held and the sums some of their pairs left are
+                        // dropped: `update_chunk` gives them their held force.
+                        let needs = &flags.needs[r.clone()];
+                        for (run, on) in runs(len, |k| needs[k]) {
+                            if on {
+                                let check = forces_and_kick(run.clone(), &mut pending[run]);
+                                t.check = t.check.merge(check);
+                            } else {
+                                pending[run].fill(PendingSum::default());
+                            }
+                        }
                     }
                 }
                 if KICK && let (Some(flags), Some(((params, window, unit), (sa, sq, sh)))) = (sleep, &sleepers) {
@@ -541,12 +563,11 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WO
         return run(discs, pending);
     };
     let mut totals = ContactTotals::default();
-    let mut d = discs.start;
-    while d < discs.end {
-        let on = sleep.computed[d];
-        let end = (d..discs.end).find(|&e| sleep.computed[e] != on).unwrap_or(discs.end);
+    let first = discs.start;
+    for (r, on) in runs(discs.len(), |k| sleep.computed[first + k]) {
+        let (d, end) = (first + r.start, first + r.end);
         if on {
-            totals = totals.merge(run(d..end, &mut pending[d - discs.start..]));
+            totals = totals.merge(run(d..end, &mut pending[r.start..]));
         } else {
             let pairs = list.pairs_of(d..end);
             // SAFETY: as above.
@@ -555,7 +576,6 @@ fn pair_block<L: ElasticLaw, const FRICTION: bool, const ROLLING: bool, const WO
                 unsafe { sroll_next.range(pairs.clone()) }.copy_from_slice(&list.roll[pairs]);
             }
         }
-        d = end;
     }
     totals
 }
@@ -567,6 +587,70 @@ type NextSprings<'a> = (
     Shared<'a, PendingSum>,
     Shared<'a, ForceScratch>,
 );
+
+/// One chunk of grains in the first kick and drift: its positions and
+/// velocities (written), forces, kick coefficients (Δt/2 over M and J, drag
+/// factors before the kick) and, for single-disc grains, its packed states.
+struct ChunkMotion<'a> {
+    position: (&'a mut [f64], &'a mut [f64], &'a mut [f64]),
+    velocity: (&'a mut [f64], &'a mut [f64], &'a mut [f64]),
+    force: (&'a [f64], &'a [f64], &'a [f64]),
+    half_dt_over: (&'a [f64], &'a [f64]),
+    drag_before: (&'a [f64], &'a [f64]),
+    state: Option<&'a mut [DiscState]>,
+    radius: &'a [f64],
+}
+
+impl ChunkMotion<'_> {
+    /// First kick and drift of the grains `run` (MODEL.md §4):
+    /// V ← V½, X ← X + Δt·V½.
+    #[inline(always)]
+    fn kick_drift<const DRAG: bool>(&mut self, dt: f64, run: Range<usize>) {
+        let len = run.len();
+        let ((x, y, th), (vx, vy, w)) = (&mut self.position, &mut self.velocity);
+        let (x, y, th) = (&mut x[run.clone()], &mut y[run.clone()], &mut th[run.clone()]);
+        let (vx, vy, w) = (
+            &mut vx[run.clone()][..len],
+            &mut vy[run.clone()][..len],
+            &mut w[run.clone()][..len],
+        );
+        let (fx, fy, tq) = self.force;
+        let (fx, fy, tq) = (
+            &fx[run.clone()][..len],
+            &fy[run.clone()][..len],
+            &tq[run.clone()][..len],
+        );
+        let (hm, hi) = (
+            &self.half_dt_over.0[run.clone()][..len],
+            &self.half_dt_over.1[run.clone()][..len],
+        );
+        let (db, rb) = (&self.drag_before.0[run.clone()][..len], &self.drag_before.1[run][..len]);
+        let (x, y, th) = (&mut x[..len], &mut y[..len], &mut th[..len]);
+        for k in 0..len {
+            vx[k] = first_kick::<DRAG>(vx[k], fx[k], hm[k], db[k]);
+            vy[k] = first_kick::<DRAG>(vy[k], fy[k], hm[k], db[k]);
+            w[k] = first_kick::<DRAG>(w[k], tq[k], hi[k], rb[k]);
+            x[k] += dt * vx[k];
+            y[k] += dt * vy[k];
+            th[k] += dt * w[k];
+        }
+    }
+
+    /// The packed states of the grains `run` from their fields (single-disc grains only).
+    #[inline(always)]
+    fn pack(&mut self, run: Range<usize>) {
+        if let Some(state) = &mut self.state {
+            let ((x, y, _), (vx, vy, w)) = (&self.position, &self.velocity);
+            let r = run;
+            pack_states(
+                &mut state[r.clone()],
+                (&x[r.clone()], &y[r.clone()]),
+                (&vx[r.clone()], &vy[r.clone()], &w[r.clone()]),
+                &self.radius[r],
+            );
+        }
+    }
+}
 
 /// The packed states of a chunk of discs from the arrays of their grains
 /// (grain i is disc i): with AVX2, four discs are transposed in registers and
