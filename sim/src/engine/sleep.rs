@@ -11,7 +11,7 @@
 //! its force is whole; a sleeper whose force departs from the one it held
 //! when it fell asleep by more than a fraction of its weight wakes (a new
 //! contact, a neighbour that pushes or leaves). A sleeper with no awake
-//! neighbour has nothing to wake it and costs nothing but its kick's check.
+//! neighbour has nothing to wake it and costs the passes' visit only.
 //!
 //! The kinetic energy a grain holds when it falls asleep is taken out of the
 //! budget as its own dissipated term ([`super::world::DissipatedEnergy::sleep`]).
@@ -83,8 +83,8 @@ pub(crate) struct Sleep {
     pub params: SleepParams,
     /// Steps of `params.window` at the world's dt (at least 1).
     pub window_steps: u32,
-    /// 1 for an awake grain, 0 for a sleeper (whose kicks leave its
-    /// velocities at +0).
+    /// 1 for an awake grain, 0 for a sleeper (not kicked: its velocities
+    /// stay +0).
     pub awake: Vec<f64>,
     /// Steps each awake grain has been quiet.
     pub quiet: Vec<u32>,
