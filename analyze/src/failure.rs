@@ -36,7 +36,7 @@ pub struct StaticZone {
     /// Σ π r² over the discs of static grains (L²).
     pub static_area: f64,
     /// Left and right planes; None where fewer than [`MIN_ROWS`] rows hold
-    /// static discs.
+    /// static discs of distinct grains.
     pub left: Option<Plane>,
     pub right: Option<Plane>,
 }
@@ -80,9 +80,17 @@ pub fn fit_plane(points: Vec<(f64, f64)>) -> Option<Plane> {
 }
 
 /// The boundary points of the static discs on one side (`sign` +1 right,
-/// −1 left): per row of height `row`, the largest sign·x + r and its y.
-pub fn boundary(x: &[f64], y: &[f64], r: &[f64], is_static: &[bool], sign: f64, row: f64) -> Vec<(f64, f64)> {
-    let mut rows: Vec<Option<(f64, f64)>> = Vec::new();
+/// −1 left): per row of height `row`, the largest sign·x + r, its y and the
+/// disc it comes from.
+pub fn boundary_discs(
+    x: &[f64],
+    y: &[f64],
+    r: &[f64],
+    is_static: &[bool],
+    sign: f64,
+    row: f64,
+) -> Vec<(f64, f64, usize)> {
+    let mut rows: Vec<Option<(f64, f64, usize)>> = Vec::new();
     for i in 0..x.len() {
         let d = sign * x[i];
         if !is_static[i] || d < 0.0 || y[i] < 0.0 {
@@ -93,17 +101,28 @@ pub fn boundary(x: &[f64], y: &[f64], r: &[f64], is_static: &[bool], sign: f64, 
             rows.resize(j + 1, None);
         }
         let edge = d + r[i];
-        if rows[j].is_none_or(|(e, _)| edge > e) {
-            rows[j] = Some((edge, y[i]));
+        if rows[j].is_none_or(|(e, _, _)| edge > e) {
+            rows[j] = Some((edge, y[i], i));
         }
     }
     rows.into_iter().flatten().collect()
 }
 
-/// Rows of static discs a side needs for its failure plane: a line through
-/// the edges of a static zone a few grains high (tall columns leave little
-/// of one) gives an angle that says nothing.
+/// Rows of static discs a side needs for its failure plane, each row's
+/// boundary disc from a different grain: a line through the edges of a
+/// static zone a few grains high (tall columns leave little of one), or
+/// through the discs of a few static rods standing on end, gives an angle
+/// that says nothing.
 pub const MIN_ROWS: usize = 5;
+
+/// The boundary points of one side, or None when they come from fewer than
+/// [`MIN_ROWS`] distinct grains (`grain` maps discs to grains).
+pub fn plane_points(points: Vec<(f64, f64, usize)>, grain: &[u32]) -> Option<Vec<(f64, f64)>> {
+    let mut grains: Vec<u32> = points.iter().map(|p| grain[p.2]).collect();
+    grains.sort_unstable();
+    grains.dedup();
+    (grains.len() >= MIN_ROWS).then(|| points.into_iter().map(|(edge, y, _)| (edge, y)).collect())
+}
 
 /// The static zone of frame `k`.
 pub fn static_zone(rec: &Recording, k: usize, scale: RunScale, th: Thresholds, row: f64) -> anyhow::Result<StaticZone> {
@@ -121,12 +140,8 @@ pub fn static_zone(rec: &Recording, k: usize, scale: RunScale, th: Thresholds, r
         .map(|(r, _)| std::f64::consts::PI * r * r)
         .sum();
     let plane = |sign| {
-        let points = boundary(&x, &y, &st.radius, &disc_static, sign, row);
-        if points.len() < MIN_ROWS {
-            None
-        } else {
-            fit_plane(points)
-        }
+        let points = boundary_discs(&x, &y, &st.radius, &disc_static, sign, row);
+        plane_points(points, &st.grain).and_then(fit_plane)
     };
     Ok(StaticZone {
         frame: k,
@@ -212,5 +227,29 @@ mod tests {
         assert!((p.angle - (1.0f64 / 0.8).atan().to_degrees()).abs() < 1e-9);
         assert!(p.rms < 1e-12);
         assert!(fit_plane(vec![(1.0, 0.0), (2.0, 0.0), (3.0, 0.0)]).is_none());
+    }
+
+    /// A static rod standing on end fills a boundary row per disc, but is
+    /// one grain: its rows do not make a plane. Rows from as many grains as
+    /// [`MIN_ROWS`] do; one grain fewer does not.
+    #[test]
+    fn boundary_rows_of_one_grain_make_no_plane() {
+        let n = MIN_ROWS + 2;
+        // Discs stacked one per row (row height 1), x = 1 … n, all static.
+        let x: Vec<f64> = (0..n).map(|k| 1.0 + k as f64).collect();
+        let y: Vec<f64> = (0..n).map(|k| k as f64 + 0.5).collect();
+        let (r, is_static) = (vec![0.5; n], vec![true; n]);
+        let points = boundary_discs(&x, &y, &r, &is_static, 1.0, 1.0);
+        assert_eq!(points.len(), n);
+        assert!(plane_points(points.clone(), &vec![0; n]).is_none(), "one rod");
+        let grains: Vec<u32> = (0..n as u32).map(|k| k.min(MIN_ROWS as u32 - 2)).collect();
+        assert!(
+            plane_points(points.clone(), &grains).is_none(),
+            "{} grains",
+            MIN_ROWS - 1
+        );
+        let grains: Vec<u32> = (0..n as u32).map(|k| k.min(MIN_ROWS as u32 - 1)).collect();
+        let kept = plane_points(points, &grains).expect("as many grains as MIN_ROWS");
+        assert_eq!(kept, x.iter().zip(&y).map(|(x, y)| (x + 0.5, *y)).collect::<Vec<_>>());
     }
 }

@@ -314,11 +314,18 @@ where
         .map_err(err)?;
     for (k, g) in groups.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
+        // The legend shows the group's marker: filled where runs are drawn
+        // as means over seeds, open where only single runs are.
+        let marker = if g.means.is_empty() {
+            color.stroke_width(1)
+        } else {
+            color.filled()
+        };
         chart
             .draw_series(g.points.iter().map(|&p| Circle::new(p, 3, color.stroke_width(1))))
             .map_err(err)?
             .label(g.label.clone())
-            .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, marker));
         chart
             .draw_series(g.means.iter().map(|&(a, y, _)| Circle::new((a, y), 5, color.filled())))
             .map_err(err)?;

@@ -310,7 +310,10 @@ mod tests {
             let mut next = 0;
             for (i, (run, on)) in found.iter().enumerate() {
                 assert_eq!(run.start, next, "run {i} of {len} starts where the last ended");
-                assert!(!run.is_empty() && run.clone().all(|k| keys[k] == *on), "run {i} of {len}");
+                assert!(
+                    !run.is_empty() && run.clone().all(|k| keys[k] == *on),
+                    "run {i} of {len}"
+                );
                 if let Some((_, following)) = found.get(i + 1) {
                     assert_ne!(on, following, "runs {i} and {} of {len} are maximal", i + 1);
                 }
