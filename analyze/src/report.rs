@@ -743,24 +743,39 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     md += &figure(out, "failure_angle", |p| {
         plot::scatter_chart(p, "failure-plane angle against a", ("a", "angle (deg)"), true, &angle)
     })?;
-    let planeless: Vec<String> = runs
-        .iter()
-        .filter(|r| r.failure_angle.is_nan())
-        .map(|r| {
-            format!(
-                "{} (a = {}, static fraction {})",
-                r.file,
-                significant(r.summary.aspect_ratio, 3),
-                significant(r.static_fraction, 2)
-            )
-        })
-        .collect();
+    // The runs whose angle `keep` picks: file, a, angle (with `angle`) and static fraction.
+    let listed = |keep: fn(f64) -> bool, angle: bool| -> String {
+        let rows: Vec<String> = runs
+            .iter()
+            .filter(|r| keep(r.failure_angle))
+            .map(|r| {
+                format!(
+                    "{} (a = {}{}, static fraction {})",
+                    r.file,
+                    significant(r.summary.aspect_ratio, 3),
+                    if angle {
+                        format!(", {}°", significant(r.failure_angle, 3))
+                    } else {
+                        String::new()
+                    },
+                    significant(r.static_fraction, 2)
+                )
+            })
+            .collect();
+        rows.join(", ")
+    };
+    let planeless = listed(f64::is_nan, false);
     if !planeless.is_empty() {
         md += &format!(
-            "
-No failure plane could be fitted, so no point is drawn, for {}: too few static grains at rest.
-",
-            planeless.join(", ")
+            "\nNo failure plane could be fitted, so no point is drawn, for {planeless}: too few static grains at rest.\n"
+        );
+    }
+    let overhanging = listed(|angle| angle > 90.0, true);
+    if !overhanging.is_empty() {
+        md += &format!(
+            "\nAbove 90° the fitted edge of the static zone overhangs, which a zone under a flowing layer does not: \
+             those points come from a few static grains, not from a failure plane. They are drawn, and listed here: \
+             {overhanging}.\n"
         );
     }
     let detached = by_group(&|r| r.detached);
