@@ -238,8 +238,8 @@ pub(crate) type ChunkState<'a> = (&'a mut [f64], &'a mut [u32], &'a mut [[f64; 3
 /// held one by more than the fraction of its weight, keeping the velocity
 /// the kick gave it from rest, or else has its velocities set back to zero;
 /// every other sleeper gets its held force back and zero velocities (which
-/// single-disc grains, not kicked, have already). `weight_unit` is |g|·wake_fraction. Slices are the chunk's
-/// own.
+/// single-disc grains, not kicked, have already). `weight_unit` is
+/// |g|·wake_fraction. Slices are the chunk's own.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn update_chunk(
