@@ -244,6 +244,9 @@ pub enum Runout {
     Excess,
     /// The robust front over R0 (the larger side).
     Front,
+    /// (front − R0)/R0: the robust front in the study's normalised form
+    /// (for runs whose farthest grain is a lone one far out).
+    FrontExcess,
     /// The study's own measure: the farthest grain centre over R0.
     Centre,
 }
@@ -255,7 +258,17 @@ impl Runout {
             Runout::Ratio => "R_inf/R0",
             Runout::Excess => "(R_inf-R0)/R0",
             Runout::Front => "front/R0",
+            Runout::FrontExcess => "(front-R0)/R0",
             Runout::Centre => "R_centre/R0",
+        }
+    }
+
+    /// The column of `analyze summary --csv` it is read from, and the
+    /// offset added to that column's value.
+    fn source(self) -> (&'static str, f64) {
+        match self {
+            Runout::FrontExcess => (Runout::Front.column(), -1.0),
+            other => (other.column(), 0.0),
         }
     }
 }
@@ -333,7 +346,8 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
                 "no column {name:?} (write the table with `analyze summary --csv`)"
             ))
     };
-    let (nl, a, y) = (find("N_l")?, find("a")?, find(runout.column())?);
+    let (source, offset) = runout.source();
+    let (nl, a, y) = (find("N_l")?, find("a")?, find(source)?);
     let (mu, r0, law) = (find("mu")?, find("R0")?, find("law")?);
     // Tables written before these columns: no rolling resistance, MODEL.md's α = 1.
     let (mu_r, drag) = (find("mu_r").ok(), find("drag").ok());
@@ -358,7 +372,7 @@ pub fn points_from_csv(text: &str, runout: Runout) -> Result<Vec<Point>, String>
                     .ok_or(format!("row {}: law {name:?} is none of wca, linear, hertz", k + 1))?,
                 half_width: get(r0)?,
                 aspect_ratio: get(a)?,
-                runout: get(y)?,
+                runout: get(y)? + offset,
             })
         })
         .collect()
@@ -499,6 +513,25 @@ mod table_tests {
                 .unwrap_err()
                 .contains("no column \"N_l\"")
         );
+    }
+
+    /// (front − R0)/R0 is read from the table's front/R0 column less one:
+    /// fronts of 1 + 2·a^0.7 give the exponent 0.7 and the prefactor 2.
+    #[test]
+    fn front_excess_is_the_front_less_one() {
+        let mut text = String::from("file,N_l,mu,law,R0 [L],a,R_inf/R0,(R_inf-R0)/R0,front/R0\n");
+        for k in 1..=5 {
+            let a = 0.5 * k as f64;
+            text += &format!("run-{k}.h5,1,0.5,wca,{k},{a},40,39,{}\n", 1.0 + 2.0 * a.powf(0.7));
+        }
+        let points = points_from_csv(&text, Runout::FrontExcess).unwrap();
+        let fits = by_group(&points);
+        let fit = fits[0].1.as_ref().unwrap();
+        assert!(
+            (fit.exponent - 0.7).abs() < 1e-9 && (fit.prefactor - 2.0).abs() < 1e-9,
+            "{fit:?}"
+        );
+        assert_eq!(Runout::FrontExcess.column(), "(front-R0)/R0");
     }
 }
 
@@ -690,6 +723,7 @@ impl Runout {
                 Runout::Ratio => s.runout / r0,
                 Runout::Excess => (s.runout - r0) / r0,
                 Runout::Front => s.front_left.max(s.front_right) / r0,
+                Runout::FrontExcess => (s.front_left.max(s.front_right) - r0) / r0,
                 Runout::Centre => s.runout_centre / r0,
             },
         }

@@ -36,8 +36,44 @@ pub struct RunRow {
     pub dt: f64,
 }
 
-/// Measures one recording.
-pub fn measure(rec: &Recording) -> anyhow::Result<RunRow> {
+/// Which runout a report fits and draws, and how far its final profiles
+/// reach: the farthest grain (R∞, the study's measure) or the robust front
+/// (for runs whose farthest grains are lone ones far out, as without drag).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReportRunout {
+    #[default]
+    Farthest,
+    Front,
+}
+
+impl ReportRunout {
+    /// The fits' runout: (R∞ − R0)/R0 or (front − R0)/R0.
+    pub fn fit(self) -> Runout {
+        match self {
+            ReportRunout::Farthest => Runout::Excess,
+            ReportRunout::Front => Runout::FrontExcess,
+        }
+    }
+
+    /// The runout's symbol in the report's text.
+    fn symbol(self) -> &'static str {
+        match self {
+            ReportRunout::Farthest => "R∞",
+            ReportRunout::Front => "front",
+        }
+    }
+
+    /// The runout of one run (L).
+    fn of(self, s: &crate::summary::Summary) -> f64 {
+        match self {
+            ReportRunout::Farthest => s.runout,
+            ReportRunout::Front => s.front_left.max(s.front_right),
+        }
+    }
+}
+
+/// Measures one recording; its final profile spans ± `runout`'s measure.
+pub fn measure(rec: &Recording, runout: ReportRunout) -> anyhow::Result<RunRow> {
     let summary = crate::summary::summarize(rec, crate::summary::FrontOptions::default())?;
     let scene = crate::scene_of(rec)?;
     let scale = RunScale::of(rec)?;
@@ -65,7 +101,8 @@ pub fn measure(rec: &Recording) -> anyhow::Result<RunRow> {
     let p = rec.disc_values("position", last)?;
     let x: Vec<f64> = p.iter().step_by(2).copied().collect();
     let y: Vec<f64> = p.iter().skip(1).step_by(2).copied().collect();
-    let profile = crate::profile::profile_of(&x, &y, &rec.statics.radius, scale.mean_diameter, summary.runout, 0);
+    let span = runout.of(&summary);
+    let profile = crate::profile::profile_of(&x, &y, &rec.statics.radius, scale.mean_diameter, span, 0);
     Ok(RunRow {
         file: rec
             .path()
@@ -471,8 +508,9 @@ fn figure(out: &Path, name: &str, draw: impl Fn(&Path) -> anyhow::Result<()>) ->
     Ok(format!("![{name}]({name}.png) ([SVG]({name}.svg))\n"))
 }
 
-/// Writes the report of the recordings in `dir` to the folder `out`.
-pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
+/// Writes the report of the recordings in `dir` to the folder `out`, its
+/// fits and figures of runout by `runout`.
+pub fn report(dir: &Path, out: &Path, runout: ReportRunout) -> anyhow::Result<Report> {
     std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
     let mut runs = Vec::new();
     let mut left_out = Vec::new();
@@ -482,7 +520,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
             .map_or(String::new(), |f| f.to_string_lossy().into_owned());
         let measured = Recording::open(&path).map_err(anyhow::Error::from).and_then(|rec| {
             anyhow::ensure!(rec.status == Status::Completed, "status {}", rec.status.text());
-            measure(&rec)
+            measure(&rec, runout)
         });
         match measured {
             Ok(r) => runs.push(r),
@@ -516,7 +554,10 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         },
         distinct(|r| r.scene.material.diameter_mean),
         distinct(|r| r.scene.material.gravity),
-        dir.display()
+        match runout {
+            ReportRunout::Farthest => dir.display().to_string(),
+            ReportRunout::Front => format!("{} --runout front", dir.display()),
+        }
     );
 
     md += &provenance_paragraph(&runs);
@@ -531,7 +572,8 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     md += &geometry.markdown(4);
 
     // Fits.
-    let points: Vec<Point> = runs.iter().map(|r| Runout::Excess.point(&r.summary)).collect();
+    let points: Vec<Point> = runs.iter().map(|r| runout.fit().point(&r.summary)).collect();
+    let quantity = format!("({}−R0)/R0", runout.symbol());
     let seeds: Vec<u64> = runs.iter().map(|r| r.seed).collect();
     // Fitted: the groups of at least 3 runs over two R0 or more (a partial
     // sweep may hold fewer); every group is drawn in the other figures.
@@ -554,9 +596,16 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         fit::two_regime(&a, &y).is_ok()
     };
     let (all_two, any_two) = (groups.iter().all(|&g| two_for(g)), groups.iter().any(|&g| two_for(g)));
-    md += "\n## Runout against a\n\n(R∞−R0)/R0 against a on log–log axes, fitted by least squares per grain shape \
-           N_l, friction μ and contact law: exponent p ± its standard error from the fit, and from the scatter between seeds \
-           (one fit per seed; mean ± standard error over seeds).";
+    md += &format!(
+        "\n## Runout against a\n\n{quantity} against a on log–log axes, fitted by least squares per grain shape \
+         N_l, friction μ and contact law: exponent p ± its standard error from the fit, and from the scatter between seeds \
+         (one fit per seed; mean ± standard error over seeds)."
+    );
+    if runout == ReportRunout::Front {
+        md += " The runout here is the robust front (`--runout front`: where the deposit ends, at the first empty \
+               width of 2·d̄ from the centre outward, on the larger side), not the farthest grain R∞; runs.csv has \
+               both (front/R0, R_inf/R0).";
+    }
     md += match (all_two, any_two) {
         (true, _) => " The two-regime fit chooses its break point by least squares.\n\n",
         (false, true) => {
@@ -569,7 +618,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
         }
     };
     let (fits, mut figure_groups) =
-        fit::fit_groups(&fit_points, Runout::Excess, fit::TwoRegimes::WherePossible).map_err(|e| anyhow::anyhow!(e))?;
+        fit::fit_groups(&fit_points, runout.fit(), fit::TwoRegimes::WherePossible).map_err(|e| anyhow::anyhow!(e))?;
     fits.write(&out.join("fits.csv"), false)?;
     md += &fits.markdown(4);
     if !unfitted.is_empty() {
@@ -599,7 +648,7 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     md += "\n## Published 2D laws\n\nExperiments and simulations of 2D collapses (Lube et al. 2005; Lajeunesse et al. \
            2005; Staron & Hinch 2005) found (R∞−R0)/R0 ≈ λ1·a below a transition at a ≈ 2–3 and \
            ≈ λ2·a^(2/3) above it, with prefactors that depend on the material. Our prefactors with those exponents \
-           fixed (λ1 from the runs with a < 2, λ2 from those with a > 3), and whether our exponents agree \
+           fixed, of the runout drawn above, (λ1 from the runs with a < 2, λ2 from those with a > 3), and whether our exponents agree \
            (within two standard errors of the fit):\n\n| group | λ1 | λ2 | p below the break | p above | agreement |\n|---|---|---|---|---|---|\n";
     for (k, &g) in groups.iter().enumerate() {
         let (a, y) = fit::columns(&points, g);
@@ -663,8 +712,8 @@ pub fn report(dir: &Path, out: &Path) -> anyhow::Result<Report> {
     md += &figure(out, "runout", |p| {
         plot::power_law_chart(
             p,
-            "(R∞−R0)/R0 against a (dashed: published forms)",
-            "(R∞−R0)/R0",
+            &format!("{quantity} against a (dashed: published forms)"),
+            &quantity,
             &figure_groups,
         )
     })?;

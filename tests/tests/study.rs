@@ -140,6 +140,40 @@ fn a_miniature_sweep_is_recorded_and_reported() {
             .iter()
             .all(|s| t[a - 1] > s[a - 1] && t[excess - 1] > s[excess - 1])
     }));
+    // With --runout front the fit is of (front − R0)/R0: the least-squares
+    // line through (ln a, ln(front/R0 − 1)) of runs.csv, to rounding.
+    let fronted = dir.join("report-front");
+    let out = Command::new(binary("analyze"))
+        .arg("report")
+        .arg(&dir)
+        .args(["--runout", "front", "-o"])
+        .arg(&fronted)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let front = col("front/R0");
+    let (lx, ly): (Vec<f64>, Vec<f64>) = rows.iter().map(|r| (r[a - 1].ln(), (r[front - 1] - 1.0).ln())).unzip();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mx, my) = (mean(&lx), mean(&ly));
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx).powi(2)).sum();
+    let fits = std::fs::read_to_string(fronted.join("fits.csv")).unwrap();
+    let head: Vec<&str> = fits.lines().next().unwrap().split(',').collect();
+    let all = fits.lines().find(|l| l.contains(",all,")).expect("a fit over all runs");
+    let cell = |name: &str| -> String {
+        all.split(',')
+            .nth(head.iter().position(|h| *h == name).unwrap())
+            .unwrap()
+            .into()
+    };
+    assert_eq!(cell("runout"), "(front-R0)/R0");
+    let p: f64 = cell("p").parse().unwrap();
+    assert!((p - sxy / sxx).abs() < 1e-9, "fitted p {p} against {}", sxy / sxx);
+    let md = std::fs::read_to_string(fronted.join("report.md")).unwrap();
+    assert!(
+        md.contains("--runout front") && md.contains("(front−R0)/R0 against a"),
+        "{md}"
+    );
     // A partial sweep (the two seeds of one R0) is reported all the same:
     // its group measured and drawn, but not fitted, and the report says so.
     let partial = dir.join("partial");

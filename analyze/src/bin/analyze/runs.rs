@@ -131,13 +131,18 @@ pub struct ReportArgs {
     /// Report folder; default DIR/report.
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// The runout the fits and figures use, and the reach of the final
+    /// profiles: the farthest grain (R∞) or the robust front (for runs
+    /// whose farthest grains are lone ones far out, as without drag).
+    #[arg(long, value_enum, default_value_t = analyze::report::ReportRunout::Farthest)]
+    runout: analyze::report::ReportRunout,
 }
 
 impl ReportArgs {
     pub fn run(self) -> anyhow::Result<()> {
-        let ReportArgs { dir, output } = self;
+        let ReportArgs { dir, output, runout } = self;
         let out = output.unwrap_or_else(|| dir.join("report"));
-        let r = analyze::report::report(&dir, &out)?;
+        let r = analyze::report::report(&dir, &out, runout)?;
         for (f, why) in &r.left_out {
             eprintln!("left out {f}: {why}");
         }
